@@ -1,0 +1,1 @@
+//! C ABI over d3po-infer (filled in by the FFI issue).

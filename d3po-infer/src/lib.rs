@@ -1,0 +1,45 @@
+//! # d3po-infer
+//!
+//! Evaluates a trained D3PO preference-conditioned actor π(a | s, ω) from a
+//! versioned, checksummed model file — with no heap, no `unsafe` and no panics
+//! on any input.
+//!
+//! ```
+//! # fn demo(model_bytes: &[u8]) -> Result<(), d3po_infer::Error> {
+//! use d3po_infer::Policy;
+//! let mut storage = [0f32; 4096];            // or Policy::from_bytes for zero-copy
+//! let policy = Policy::from_bytes_into(model_bytes, &mut storage)?;
+//! let obs = [0.0f32; 2];
+//! let pref = [0.7f32, 0.3];                  // normalised to sum 1 if it does not
+//! let mut action = [0.0f32; 1];
+//! policy.act(&obs, &pref, &mut action)?;
+//! # Ok(()) }
+//! ```
+//!
+//! * [`format`] — the model file: [`format::ModelFile::parse`] validates every
+//!   byte, [`format::write_model`] encodes into a caller buffer.
+//! * [`Policy`] — deterministic [`Policy::act`] and [`Policy::sample`] with
+//!   caller-supplied uniform noise.
+//! * [`Preference`] — the checks applied to ω.
+//! * [`include_model!`] — embed a model in firmware with the alignment
+//!   zero-copy loading needs.
+//!
+//! Scratch space lives on the stack, bounded by the compile-time limits in
+//! [`limits`] (about 6 KiB at most).
+#![cfg_attr(not(test), no_std)]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+mod embed;
+mod error;
+pub mod format;
+pub mod limits;
+mod policy;
+mod preference;
+
+pub use embed::AlignedBytes;
+pub use error::Error;
+pub use format::{ActionSpace, Activation, Header, Layout, ModelFile, Squash};
+pub use policy::Policy;
+pub use policy::tanh::fast_tanh;
+pub use preference::Preference;

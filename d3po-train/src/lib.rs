@@ -1,0 +1,9 @@
+//! d3po-train: the D3PO trainer, multi-objective environments and the
+//! evaluation toolkit.
+//!
+//! * [`env`] — the [`env::MoEnv`] interface, native environments, vector env, registry.
+//! * [`eval`] — Pareto filter, hypervolume, expected utility, sparsity, IGD,
+//!   preference sets and policy evaluation.
+
+pub mod env;
+pub mod eval;

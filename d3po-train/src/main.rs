@@ -1,0 +1,36 @@
+//! `d3po-train` command line. Human output goes to stderr, machine output to
+//! stdout (`--json`, CSV) or files.
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "d3po-train", version, about = "D3PO multi-objective RL: train, evaluate, inspect environments")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List, describe and roll out environments.
+    Env(cli::env::EnvArgs),
+    /// Metrics (HV, EU, SP, …) of a front stored as CSV.
+    Metrics(cli::metrics::MetricsArgs),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Env(args) => cli::env::run(args),
+        Command::Metrics(args) => cli::metrics::run(args),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
