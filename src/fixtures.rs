@@ -1,6 +1,8 @@
 //! Seeded random models of a given shape, for tests and benchmarks.
 
-use d3po_infer::format::{ActionSpace, Activation, Header, Layout, Squash, encoded_len, write_model};
+use d3po_infer::format::{
+    ActionSpace, Activation, Header, Layout, Squash, encoded_len, write_model,
+};
 
 /// SplitMix64: tiny, seedable, good enough for fixture weights.
 #[derive(Clone, Debug)]
@@ -47,7 +49,10 @@ impl Shape {
             obs,
             pref,
             hidden: hidden.to_vec(),
-            action: ActionSpace::Continuous { dim, squash: Squash::Clip },
+            action: ActionSpace::Continuous {
+                dim,
+                squash: Squash::Clip,
+            },
             activation: Activation::Tanh,
         }
     }
@@ -82,7 +87,10 @@ impl Shape {
 
 /// Objective names `o0\no1…` for `d` objectives.
 pub fn objective_names(d: u32) -> String {
-    (0..d).map(|i| format!("o{i}")).collect::<Vec<_>>().join("\n")
+    (0..d)
+        .map(|i| format!("o{i}"))
+        .collect::<Vec<_>>()
+        .join("\n")
 }
 
 /// Random parameters for `layout`: weights ~ U(±1/√fan_in)·gain, obs mean

@@ -16,7 +16,10 @@ impl Preference {
     /// Validates and normalises `raw`.
     pub fn new(raw: &[f32]) -> Result<Self, Error> {
         if raw.is_empty() || raw.len() > MAX_PREF_DIM {
-            return Err(Error::PrefLength { expected: MAX_PREF_DIM.min(raw.len().max(1)), found: raw.len() });
+            return Err(Error::PrefLength {
+                expected: MAX_PREF_DIM.min(raw.len().max(1)),
+                found: raw.len(),
+            });
         }
         let mut sum = 0.0f64;
         for (index, &w) in raw.iter().enumerate() {
@@ -36,13 +39,19 @@ impl Preference {
         for (v, &w) in values.iter_mut().zip(raw) {
             *v = (w as f64 / sum) as f32;
         }
-        Ok(Preference { values, dim: raw.len() })
+        Ok(Preference {
+            values,
+            dim: raw.len(),
+        })
     }
 
     /// Validates `raw` for a model with `expected` objectives.
     pub fn for_dim(raw: &[f32], expected: usize) -> Result<Self, Error> {
         if raw.len() != expected {
-            return Err(Error::PrefLength { expected, found: raw.len() });
+            return Err(Error::PrefLength {
+                expected,
+                found: raw.len(),
+            });
         }
         Self::new(raw)
     }
@@ -66,10 +75,25 @@ mod tests {
     fn normalises_and_rejects() {
         let p = Preference::new(&[2.0, 6.0]).unwrap();
         assert_eq!(p.as_slice(), &[0.25, 0.75]);
-        assert_eq!(Preference::new(&[]), Err(Error::PrefLength { expected: 1, found: 0 }));
-        assert_eq!(Preference::new(&[0.5, f32::NAN]), Err(Error::PrefNonFinite { index: 1 }));
-        assert_eq!(Preference::new(&[f32::INFINITY]), Err(Error::PrefNonFinite { index: 0 }));
-        assert_eq!(Preference::new(&[0.5, -0.1]), Err(Error::PrefNegative { index: 1 }));
+        assert_eq!(
+            Preference::new(&[]),
+            Err(Error::PrefLength {
+                expected: 1,
+                found: 0
+            })
+        );
+        assert_eq!(
+            Preference::new(&[0.5, f32::NAN]),
+            Err(Error::PrefNonFinite { index: 1 })
+        );
+        assert_eq!(
+            Preference::new(&[f32::INFINITY]),
+            Err(Error::PrefNonFinite { index: 0 })
+        );
+        assert_eq!(
+            Preference::new(&[0.5, -0.1]),
+            Err(Error::PrefNegative { index: 1 })
+        );
         assert_eq!(Preference::new(&[0.0, 0.0]), Err(Error::PrefZero));
         assert_eq!(Preference::new(&[-0.0, 0.0]), Err(Error::PrefZero));
         // Huge but finite entries do not overflow the sum.
@@ -80,7 +104,10 @@ mod tests {
         assert_eq!(p.as_slice(), &[1.0, 0.0]);
         assert_eq!(
             Preference::for_dim(&[1.0, 0.0], 3),
-            Err(Error::PrefLength { expected: 3, found: 2 })
+            Err(Error::PrefLength {
+                expected: 3,
+                found: 2
+            })
         );
     }
 }

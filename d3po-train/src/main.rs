@@ -6,7 +6,11 @@ mod cli;
 use clap::{Parser, Subcommand};
 
 #[derive(Parser)]
-#[command(name = "d3po-train", version, about = "D3PO multi-objective RL: train, evaluate, inspect environments")]
+#[command(
+    name = "d3po-train",
+    version,
+    about = "D3PO multi-objective RL: train, evaluate, inspect environments"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

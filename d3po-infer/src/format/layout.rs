@@ -37,7 +37,11 @@ pub struct Layout {
 fn dim(what: &'static str, value: u32, max: usize) -> Result<usize, Error> {
     let v = value as usize;
     if v == 0 || v > max {
-        return Err(Error::DimOutOfRange { what, value: value as u64, max: max as u64 });
+        return Err(Error::DimOutOfRange {
+            what,
+            value: value as u64,
+            max: max as u64,
+        });
     }
     Ok(v)
 }
@@ -91,28 +95,39 @@ impl Layout {
             if l < hidden {
                 widths[l + 1] = dim("hidden layer width", size, MAX_HIDDEN_WIDTH)?;
             } else if size != 0 {
-                return Err(Error::InvalidHeader { what: "unused hidden sizes must be 0" });
+                return Err(Error::InvalidHeader {
+                    what: "unused hidden sizes must be 0",
+                });
             }
         }
         let layers = hidden + 1;
         widths[layers] = out;
 
         if !(header.obs_clip.is_finite() && header.obs_clip > 0.0) {
-            return Err(Error::InvalidHeader { what: "obs_clip must be finite and > 0" });
+            return Err(Error::InvalidHeader {
+                what: "obs_clip must be finite and > 0",
+            });
         }
         if !(header.obs_epsilon.is_finite() && header.obs_epsilon >= 0.0) {
-            return Err(Error::InvalidHeader { what: "obs_epsilon must be finite and >= 0" });
+            return Err(Error::InvalidHeader {
+                what: "obs_epsilon must be finite and >= 0",
+            });
         }
         if !header.objectives.is_empty() {
             let mut found = 0usize;
             for name in header.objective_names() {
                 if name.is_empty() {
-                    return Err(Error::InvalidHeader { what: "empty objective name" });
+                    return Err(Error::InvalidHeader {
+                        what: "empty objective name",
+                    });
                 }
                 found += 1;
             }
             if found != pref_dim {
-                return Err(Error::ObjectiveNames { found, expected: pref_dim });
+                return Err(Error::ObjectiveNames {
+                    found,
+                    expected: pref_dim,
+                });
             }
         }
 
@@ -241,12 +256,18 @@ impl Layout {
         }
         for index in self.obs_var() {
             if value(index) < 0.0 {
-                return Err(Error::InvalidParam { what: "observation variance < 0", index });
+                return Err(Error::InvalidParam {
+                    what: "observation variance < 0",
+                    index,
+                });
             }
         }
         for (lo, hi) in self.action_low().zip(self.action_high()) {
             if value(lo) > value(hi) {
-                return Err(Error::InvalidParam { what: "action low > high", index: lo });
+                return Err(Error::InvalidParam {
+                    what: "action low > high",
+                    index: lo,
+                });
             }
         }
         Ok(())

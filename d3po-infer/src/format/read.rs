@@ -36,14 +36,20 @@ impl<'a> ModelFile<'a> {
             if bytes[..n] != MAGIC[..n] {
                 return Err(Error::BadMagic);
             }
-            return Err(Error::Truncated { needed: PREAMBLE_LEN + CHECKSUM_LEN, len });
+            return Err(Error::Truncated {
+                needed: PREAMBLE_LEN + CHECKSUM_LEN,
+                len,
+            });
         }
         if bytes[..4] != MAGIC {
             return Err(Error::BadMagic);
         }
         let version = u16_at(bytes, 4);
         if version != FORMAT_VERSION {
-            return Err(Error::UnsupportedVersion { found: version, supported: FORMAT_VERSION });
+            return Err(Error::UnsupportedVersion {
+                found: version,
+                supported: FORMAT_VERSION,
+            });
         }
         if u16_at(bytes, 6) != 0 {
             return Err(Error::ReservedNotZero);
@@ -68,7 +74,10 @@ impl<'a> ModelFile<'a> {
         let params_at = param_offset(header_len);
         let expected = params_at + 4 * param_count + CHECKSUM_LEN;
         if len < expected {
-            return Err(Error::Truncated { needed: expected, len });
+            return Err(Error::Truncated {
+                needed: expected,
+                len,
+            });
         }
         if len > expected {
             return Err(Error::TrailingBytes { expected, len });
@@ -86,15 +95,25 @@ impl<'a> ModelFile<'a> {
         if !rest.is_empty() {
             return Err(Error::HeaderTrailingBytes);
         }
-        if bytes[PREAMBLE_LEN + header_len..params_at].iter().any(|&b| b != 0) {
+        if bytes[PREAMBLE_LEN + header_len..params_at]
+            .iter()
+            .any(|&b| b != 0)
+        {
             return Err(Error::ReservedNotZero);
         }
         let layout = Layout::from_header(&header)?;
         if layout.param_count() != param_count {
-            return Err(Error::ParamCount { expected: layout.param_count(), found: param_count });
+            return Err(Error::ParamCount {
+                expected: layout.param_count(),
+                found: param_count,
+            });
         }
         let params = &bytes[params_at..params_at + 4 * param_count];
-        let file = ModelFile { header, layout, params };
+        let file = ModelFile {
+            header,
+            layout,
+            params,
+        };
         layout.check_params(|i| file.param(i))?;
         Ok(file)
     }
@@ -116,7 +135,10 @@ impl<'a> ModelFile<'a> {
     pub fn copy_params(&self, out: &mut [f32]) -> Result<(), Error> {
         let n = self.layout.param_count();
         if out.len() != n {
-            return Err(Error::BufferTooSmall { needed: n, len: out.len() });
+            return Err(Error::BufferTooSmall {
+                needed: n,
+                len: out.len(),
+            });
         }
         for (dst, src) in out.iter_mut().zip(self.params.chunks_exact(4)) {
             *dst = f32::from_le_bytes([src[0], src[1], src[2], src[3]]);

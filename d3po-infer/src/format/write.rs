@@ -32,27 +32,39 @@ pub fn encoded_len(header: &Header<'_>) -> Result<usize, Error> {
 pub fn write_model(header: &Header<'_>, params: &[f32], out: &mut [u8]) -> Result<usize, Error> {
     let layout = Layout::from_header(header)?;
     if params.len() != layout.param_count() {
-        return Err(Error::ParamCount { expected: layout.param_count(), found: params.len() });
+        return Err(Error::ParamCount {
+            expected: layout.param_count(),
+            found: params.len(),
+        });
     }
     layout.check_params(|i| params[i])?;
 
     let max_header = MAX_HEADER_LEN.min(out.len().saturating_sub(PREAMBLE_LEN));
     let header_len = match out.get_mut(PREAMBLE_LEN..PREAMBLE_LEN + max_header) {
         Some(region) => encode_header(header, region),
-        None => Err(Error::BufferTooSmall { needed: PREAMBLE_LEN, len: out.len() }),
+        None => Err(Error::BufferTooSmall {
+            needed: PREAMBLE_LEN,
+            len: out.len(),
+        }),
     };
     let header_len = match header_len {
         Ok(n) => n,
         // Did not fit in `out`: report the size it needs.
         Err(_) => {
             let needed = encoded_len(header)?;
-            return Err(Error::BufferTooSmall { needed, len: out.len() });
+            return Err(Error::BufferTooSmall {
+                needed,
+                len: out.len(),
+            });
         }
     };
     let params_at = param_offset(header_len);
     let total = params_at + 4 * params.len() + CHECKSUM_LEN;
     if out.len() < total {
-        return Err(Error::BufferTooSmall { needed: total, len: out.len() });
+        return Err(Error::BufferTooSmall {
+            needed: total,
+            len: out.len(),
+        });
     }
 
     out[0..4].copy_from_slice(&MAGIC);

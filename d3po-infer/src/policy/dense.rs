@@ -67,7 +67,9 @@ mod tests {
             dense(&x, &w, &b, &mut y);
             for o in 0..out {
                 let r: f64 = b[o] as f64
-                    + (0..inp).map(|i| x[i] as f64 * w[i * out + o] as f64).sum::<f64>();
+                    + (0..inp)
+                        .map(|i| x[i] as f64 * w[i * out + o] as f64)
+                        .sum::<f64>();
                 assert!((y[o] as f64 - r).abs() < 1e-4, "{inp}x{out} col {o}");
             }
         }

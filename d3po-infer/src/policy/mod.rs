@@ -25,7 +25,10 @@ impl<'a> Policy<'a> {
     /// and values as the file reader does.
     pub fn new(layout: Layout, params: &'a [f32]) -> Result<Self, Error> {
         if params.len() != layout.param_count() {
-            return Err(Error::ParamCount { expected: layout.param_count(), found: params.len() });
+            return Err(Error::ParamCount {
+                expected: layout.param_count(),
+                found: params.len(),
+            });
         }
         layout.check_params(|i| params[i])?;
         Ok(Policy { layout, params })
@@ -36,7 +39,10 @@ impl<'a> Policy<'a> {
     /// [`Error::Misaligned`]; [`Policy::from_bytes_into`] always works.
     pub fn from_bytes(bytes: &'a [u8]) -> Result<Self, Error> {
         let file = ModelFile::parse(bytes)?;
-        Ok(Policy { layout: file.layout, params: file.params_zero_copy()? })
+        Ok(Policy {
+            layout: file.layout,
+            params: file.params_zero_copy()?,
+        })
     }
 
     /// Loads a model file, copying its weights into the front of `storage`
@@ -46,11 +52,17 @@ impl<'a> Policy<'a> {
         let file = ModelFile::parse(bytes)?;
         let n = file.layout.param_count();
         if storage.len() < n {
-            return Err(Error::BufferTooSmall { needed: n, len: storage.len() });
+            return Err(Error::BufferTooSmall {
+                needed: n,
+                len: storage.len(),
+            });
         }
         let (dst, _) = storage.split_at_mut(n);
         file.copy_params(dst)?;
-        Ok(Policy { layout: file.layout, params: dst })
+        Ok(Policy {
+            layout: file.layout,
+            params: dst,
+        })
     }
 
     /// The model's layout (dimensions, action space, parameter ranges).
@@ -97,13 +109,22 @@ impl<'a> Policy<'a> {
     pub fn forward(&self, obs: &[f32], pref: &Preference, out: &mut [f32]) -> Result<(), Error> {
         let l = &self.layout;
         if obs.len() != l.obs_dim() {
-            return Err(Error::ObsLength { expected: l.obs_dim(), found: obs.len() });
+            return Err(Error::ObsLength {
+                expected: l.obs_dim(),
+                found: obs.len(),
+            });
         }
         if pref.dim() != l.pref_dim() {
-            return Err(Error::PrefLength { expected: l.pref_dim(), found: pref.dim() });
+            return Err(Error::PrefLength {
+                expected: l.pref_dim(),
+                found: pref.dim(),
+            });
         }
         if out.len() != l.output_dim() {
-            return Err(Error::OutputLength { expected: l.output_dim(), found: out.len() });
+            return Err(Error::OutputLength {
+                expected: l.output_dim(),
+                found: out.len(),
+            });
         }
         if let Some(index) = obs.iter().position(|o| !o.is_finite()) {
             return Err(Error::ObsNonFinite { index });
@@ -133,7 +154,11 @@ impl<'a> Policy<'a> {
             } else {
                 (&second[0], &mut first[0])
             };
-            let x = if layer == 0 { &input[..n_in] } else { &prev[..n_in] };
+            let x = if layer == 0 {
+                &input[..n_in]
+            } else {
+                &prev[..n_in]
+            };
             if layer == last {
                 dense::dense(x, w, b, out);
             } else {
@@ -192,11 +217,20 @@ impl<'a> Policy<'a> {
     /// (`noise_len()` values). Continuous: `mean + exp(log_std) · z` with z
     /// from Box–Muller, then mapped into the bounds like [`act`](Self::act);
     /// discrete: a draw from softmax(logits) by inverse CDF (`out[0]`).
-    pub fn sample(&self, obs: &[f32], pref: &[f32], noise: &[f32], out: &mut [f32]) -> Result<(), Error> {
+    pub fn sample(
+        &self,
+        obs: &[f32],
+        pref: &[f32],
+        noise: &[f32],
+        out: &mut [f32],
+    ) -> Result<(), Error> {
         let pref = Preference::for_dim(pref, self.pref_dim())?;
         self.check_action_len(out)?;
         if noise.len() != self.noise_len() {
-            return Err(Error::NoiseLength { expected: self.noise_len(), found: noise.len() });
+            return Err(Error::NoiseLength {
+                expected: self.noise_len(),
+                found: noise.len(),
+            });
         }
         sample::check_uniform(noise)?;
         match self.layout.action() {
@@ -222,7 +256,10 @@ impl<'a> Policy<'a> {
 
     fn check_action_len(&self, out: &[f32]) -> Result<(), Error> {
         if out.len() != self.action_len() {
-            return Err(Error::OutputLength { expected: self.action_len(), found: out.len() });
+            return Err(Error::OutputLength {
+                expected: self.action_len(),
+                found: out.len(),
+            });
         }
         Ok(())
     }

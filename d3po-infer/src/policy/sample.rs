@@ -59,7 +59,8 @@ mod tests {
         let (mut s1, mut s2, mut count) = (0.0f64, 0.0f64, 0usize);
         for i in 0..n {
             for j in 0..n {
-                let (a, b) = gaussian_pair((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
+                let (a, b) =
+                    gaussian_pair((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32);
                 for z in [a, b] {
                     s1 += z as f64;
                     s2 += (z as f64).powi(2);
@@ -91,8 +92,17 @@ mod tests {
     #[test]
     fn uniform_checks() {
         assert!(check_uniform(&[0.0, 0.5, 0.999_999_94]).is_ok());
-        assert_eq!(check_uniform(&[0.5, 1.0]), Err(Error::NoiseOutOfRange { index: 1 }));
-        assert_eq!(check_uniform(&[-0.1]), Err(Error::NoiseOutOfRange { index: 0 }));
-        assert_eq!(check_uniform(&[f32::NAN]), Err(Error::NoiseOutOfRange { index: 0 }));
+        assert_eq!(
+            check_uniform(&[0.5, 1.0]),
+            Err(Error::NoiseOutOfRange { index: 1 })
+        );
+        assert_eq!(
+            check_uniform(&[-0.1]),
+            Err(Error::NoiseOutOfRange { index: 0 })
+        );
+        assert_eq!(
+            check_uniform(&[f32::NAN]),
+            Err(Error::NoiseOutOfRange { index: 0 })
+        );
     }
 }

@@ -16,6 +16,9 @@
 
 use std::fmt;
 
+mod options;
+pub use options::EnvOptions;
+
 /// A box: per-dimension inclusive bounds (±∞ allowed).
 #[derive(Clone, Debug, PartialEq)]
 pub struct BoxSpace {
@@ -28,7 +31,10 @@ pub struct BoxSpace {
 impl BoxSpace {
     /// A box of `dim` dimensions with the same bounds everywhere.
     pub fn uniform(dim: usize, low: f64, high: f64) -> Self {
-        BoxSpace { low: vec![low; dim], high: vec![high; dim] }
+        BoxSpace {
+            low: vec![low; dim],
+            high: vec![high; dim],
+        }
     }
     /// Number of dimensions.
     pub fn dim(&self) -> usize {
@@ -154,12 +160,19 @@ impl fmt::Display for EnvError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             EnvError::UnknownId { id, known } => {
-                write!(f, "unknown environment id '{id}'; known ids: {}", known.join(", "))
+                write!(
+                    f,
+                    "unknown environment id '{id}'; known ids: {}",
+                    known.join(", ")
+                )
             }
             EnvError::BadOption { env, message } => write!(f, "{env}: bad option: {message}"),
             EnvError::BadAction { env, message } => write!(f, "{env}: bad action: {message}"),
             EnvError::NeedsReset { env } => {
-                write!(f, "{env}: step called before reset or after the episode ended")
+                write!(
+                    f,
+                    "{env}: step called before reset or after the episode ended"
+                )
             }
             EnvError::Other(m) => f.write_str(m),
         }
@@ -178,5 +191,10 @@ pub trait MoEnv: Send {
     /// Starts an episode; writes the first observation.
     fn reset(&mut self, seed: Option<u64>, obs: &mut [f64]) -> Result<(), EnvError>;
     /// Advances one step; writes the next observation and the reward vector.
-    fn step(&mut self, action: Action<'_>, obs: &mut [f64], reward: &mut [f64]) -> Result<StepInfo, EnvError>;
+    fn step(
+        &mut self,
+        action: Action<'_>,
+        obs: &mut [f64],
+        reward: &mut [f64],
+    ) -> Result<StepInfo, EnvError>;
 }
