@@ -179,7 +179,7 @@ fn content_errors_behind_a_valid_checksum() {
         Error::DimOutOfRange {
             what: "obs_dim",
             value: 0,
-            max: 1024
+            max: 4096
         }
     );
     assert_eq!(
@@ -187,7 +187,7 @@ fn content_errors_behind_a_valid_checksum() {
         Error::DimOutOfRange {
             what: "obs_dim",
             value: u32::MAX as u64,
-            max: 1024
+            max: 4096
         }
     );
     assert_eq!(

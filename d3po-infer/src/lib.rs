@@ -24,8 +24,9 @@
 //! * [`include_model!`] — embed a model in firmware with the alignment
 //!   zero-copy loading needs.
 //!
-//! Scratch space lives on the stack, bounded by the compile-time limits in
-//! [`limits`] (about 6 KiB at most).
+//! Evaluation needs a [`Scratch`] of 2.3 KiB (sized by the compile-time
+//! limits in [`limits`]): on the stack per call with [`Policy::act`], or kept
+//! by the caller with [`Policy::act_with`].
 #![cfg_attr(not(test), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -40,6 +41,6 @@ mod preference;
 pub use embed::AlignedBytes;
 pub use error::Error;
 pub use format::{ActionSpace, Activation, Header, Layout, ModelFile, Squash};
-pub use policy::Policy;
+pub use policy::{Policy, Scratch};
 pub use policy::tanh::fast_tanh;
 pub use preference::Preference;

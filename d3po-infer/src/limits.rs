@@ -3,13 +3,16 @@
 //! beyond them is rejected by the reader with
 //! [`Error::DimOutOfRange`](crate::Error::DimOutOfRange).
 
-/// Widest hidden layer (and largest output layer). Two scratch buffers of this
-/// many `f32` live on the stack during evaluation (2 KiB).
+/// Widest hidden layer (and largest output layer). The [`Scratch`](crate::Scratch)
+/// space holds two buffers of this many `f32` (2 KiB).
 pub const MAX_HIDDEN_WIDTH: usize = 256;
 /// Most hidden layers.
 pub const MAX_HIDDEN_LAYERS: usize = 4;
-/// Largest network input, observation + preference (4 KiB stack buffer).
-pub const MAX_INPUT_DIM: usize = 1024;
+/// Largest network input, observation + preference. No buffer of this size
+/// exists (the first layer reads its input in chunks of [`INPUT_CHUNK`]).
+pub const MAX_INPUT_DIM: usize = 4096;
+/// Observation entries normalised at a time in the first layer.
+pub const INPUT_CHUNK: usize = 64;
 /// Most objectives (length of ω).
 pub const MAX_PREF_DIM: usize = 16;
 /// Largest continuous action dimension or number of discrete actions.

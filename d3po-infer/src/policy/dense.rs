@@ -27,14 +27,18 @@ fn block<const B: usize>(x: &[f32], w: &[f32], out: usize, col: usize, acc: &mut
 }
 
 /// Writes `y = b + xᵀW`. Callers guarantee `w.len() == x.len() * y.len()` and
-/// `b.len() == y.len()` (the layout does); a mismatch computes garbage for the
-/// uncovered part but never reads out of bounds.
+/// `b.len() == y.len()` (the layout does).
 #[inline]
 pub(crate) fn dense(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
+    y.copy_from_slice(b);
+    accumulate(x, w, y);
+}
+
+/// `y += xᵀW` for the `x.len()` rows of `w` (row length `y.len()`). Lets the
+/// first layer consume its input in chunks, so no input-sized buffer exists.
+#[inline]
+pub(crate) fn accumulate(x: &[f32], w: &[f32], y: &mut [f32]) {
     let out = y.len();
-    for (yo, &bo) in y.iter_mut().zip(b) {
-        *yo = bo;
-    }
     if out == 0 {
         return;
     }

@@ -2,18 +2,21 @@
 
 mod dense;
 mod sample;
+mod scratch;
 pub(crate) mod tanh;
+
+pub use scratch::Scratch;
 
 use crate::error::Error;
 use crate::format::{ActionSpace, Activation, Layout, ModelFile, Squash};
-use crate::limits::{MAX_HIDDEN_WIDTH, MAX_INPUT_DIM};
+use crate::limits::{INPUT_CHUNK, MAX_HIDDEN_WIDTH};
 use crate::preference::Preference;
 
 /// A policy ready to evaluate: a validated [`Layout`] bound to its parameters.
 ///
-/// Evaluation uses only stack scratch space (≤ `MAX_INPUT_DIM + 2 ·
-/// MAX_HIDDEN_WIDTH` floats, 6 KiB) and never panics or allocates. A `Policy`
-/// is `Copy` and `Sync`: share one between threads freely.
+/// Evaluation never panics or allocates; its only memory is a [`Scratch`]
+/// (2.3 KiB, on the stack unless the caller provides one). A `Policy` is
+/// `Copy` and `Sync`: share one between threads freely.
 #[derive(Clone, Copy, Debug)]
 pub struct Policy<'a> {
     layout: Layout,
@@ -25,10 +28,7 @@ impl<'a> Policy<'a> {
     /// and values as the file reader does.
     pub fn new(layout: Layout, params: &'a [f32]) -> Result<Self, Error> {
         if params.len() != layout.param_count() {
-            return Err(Error::ParamCount {
-                expected: layout.param_count(),
-                found: params.len(),
-            });
+            return Err(Error::ParamCount { expected: layout.param_count(), found: params.len() });
         }
         layout.check_params(|i| params[i])?;
         Ok(Policy { layout, params })
@@ -39,10 +39,7 @@ impl<'a> Policy<'a> {
     /// [`Error::Misaligned`]; [`Policy::from_bytes_into`] always works.
     pub fn from_bytes(bytes: &'a [u8]) -> Result<Self, Error> {
         let file = ModelFile::parse(bytes)?;
-        Ok(Policy {
-            layout: file.layout,
-            params: file.params_zero_copy()?,
-        })
+        Ok(Policy { layout: file.layout, params: file.params_zero_copy()? })
     }
 
     /// Loads a model file, copying its weights into the front of `storage`
@@ -52,17 +49,11 @@ impl<'a> Policy<'a> {
         let file = ModelFile::parse(bytes)?;
         let n = file.layout.param_count();
         if storage.len() < n {
-            return Err(Error::BufferTooSmall {
-                needed: n,
-                len: storage.len(),
-            });
+            return Err(Error::BufferTooSmall { needed: n, len: storage.len() });
         }
         let (dst, _) = storage.split_at_mut(n);
         file.copy_params(dst)?;
-        Ok(Policy {
-            layout: file.layout,
-            params: dst,
-        })
+        Ok(Policy { layout: file.layout, params: dst })
     }
 
     /// The model's layout (dimensions, action space, parameter ranges).
@@ -107,67 +98,82 @@ impl<'a> Policy<'a> {
     /// Raw network output (Gaussian mean, or logits) for `obs` and a checked
     /// preference; `out` must hold `layout().output_dim()` values.
     pub fn forward(&self, obs: &[f32], pref: &Preference, out: &mut [f32]) -> Result<(), Error> {
+        self.forward_with(&mut Scratch::new(), obs, pref, out)
+    }
+
+    /// [`forward`](Self::forward) using the caller's scratch space.
+    pub fn forward_with(
+        &self,
+        scratch: &mut Scratch,
+        obs: &[f32],
+        pref: &Preference,
+        out: &mut [f32],
+    ) -> Result<(), Error> {
+        self.run(&mut scratch.chunk, &mut scratch.hidden, obs, pref, out)
+    }
+
+    /// The network: checks, then layer by layer into `out`.
+    fn run(
+        &self,
+        chunk: &mut [f32; INPUT_CHUNK],
+        hidden: &mut [[f32; MAX_HIDDEN_WIDTH]; 2],
+        obs: &[f32],
+        pref: &Preference,
+        out: &mut [f32],
+    ) -> Result<(), Error> {
         let l = &self.layout;
         if obs.len() != l.obs_dim() {
-            return Err(Error::ObsLength {
-                expected: l.obs_dim(),
-                found: obs.len(),
-            });
+            return Err(Error::ObsLength { expected: l.obs_dim(), found: obs.len() });
         }
         if pref.dim() != l.pref_dim() {
-            return Err(Error::PrefLength {
-                expected: l.pref_dim(),
-                found: pref.dim(),
-            });
+            return Err(Error::PrefLength { expected: l.pref_dim(), found: pref.dim() });
         }
         if out.len() != l.output_dim() {
-            return Err(Error::OutputLength {
-                expected: l.output_dim(),
-                found: out.len(),
-            });
+            return Err(Error::OutputLength { expected: l.output_dim(), found: out.len() });
         }
         if let Some(index) = obs.iter().position(|o| !o.is_finite()) {
             return Err(Error::ObsNonFinite { index });
         }
+        let [h0, h1] = hidden;
+        let last = l.num_layers() - 1;
 
-        // Input = [clip((obs − mean) / sqrt(var + ε)), ω].
-        let mut input = [0.0f32; MAX_INPUT_DIM];
-        let (x_obs, x_rest) = input.split_at_mut(l.obs_dim());
+        // Layer 0 reads [clip((obs − mean) / sqrt(var + ε)), ω], normalising
+        // the observation a chunk at a time (no input-sized buffer).
+        let (_, n0) = l.layer_dims(0);
+        let w0 = &self.params[l.weights(0)];
+        let y0: &mut [f32] = if last == 0 { &mut *out } else { &mut h0[..n0] };
+        y0.copy_from_slice(&self.params[l.bias(0)]);
         let mean = &self.params[l.obs_mean()];
         let var = &self.params[l.obs_var()];
         let (eps, clip) = (l.obs_epsilon(), l.obs_clip());
-        for (((x, &o), &m), &v) in x_obs.iter_mut().zip(obs).zip(mean).zip(var) {
-            *x = ((o - m) / libm::sqrtf(v + eps)).max(-clip).min(clip);
+        let chunks = obs.chunks(INPUT_CHUNK).zip(mean.chunks(INPUT_CHUNK)).zip(var.chunks(INPUT_CHUNK));
+        // Chunk k uses weight rows k·CHUNK…; `accumulate` reads only as many
+        // rows as the chunk has inputs.
+        for (((o, m), v), rows) in chunks.zip(w0.chunks(INPUT_CHUNK * n0)) {
+            let x = &mut chunk[..o.len()];
+            for (((x, &o), &m), &v) in x.iter_mut().zip(o).zip(m).zip(v) {
+                *x = ((o - m) / libm::sqrtf(v + eps)).max(-clip).min(clip);
+            }
+            dense::accumulate(x, rows, y0);
         }
-        x_rest[..l.pref_dim()].copy_from_slice(pref.as_slice());
+        dense::accumulate(pref.as_slice(), &w0[l.obs_dim() * n0..], y0);
+        if last > 0 {
+            activate(l.activation(), y0);
+        }
 
-        // Dense layers, ping-ponging between two stack buffers.
-        let mut bufs = [[0.0f32; MAX_HIDDEN_WIDTH]; 2];
-        let last = l.num_layers() - 1;
-        for layer in 0..=last {
+        // Further layers ping-pong between the two hidden buffers.
+        for layer in 1..=last {
             let (n_in, n_out) = l.layer_dims(layer);
             let w = &self.params[l.weights(layer)];
             let b = &self.params[l.bias(layer)];
-            let (first, second) = bufs.split_at_mut(1);
-            let (prev, next) = if layer % 2 == 1 {
-                (&first[0], &mut second[0])
+            let (x, y): (&[f32], &mut [f32]) = if layer % 2 == 1 {
+                (&h0[..n_in], if layer == last { &mut *out } else { &mut h1[..n_out] })
             } else {
-                (&second[0], &mut first[0])
+                (&h1[..n_in], if layer == last { &mut *out } else { &mut h0[..n_out] })
             };
-            let x = if layer == 0 {
-                &input[..n_in]
-            } else {
-                &prev[..n_in]
-            };
-            if layer == last {
-                dense::dense(x, w, b, out);
-            } else {
-                let h = &mut next[..n_out];
-                dense::dense(x, w, b, h);
-                match l.activation() {
-                    Activation::Tanh => tanh::tanh_in_place(h),
-                    Activation::Relu => h.iter_mut().for_each(|v| *v = v.max(0.0)),
-                }
+            dense::dense(x, w, b, y);
+            if layer < last {
+                activate(l.activation(), y);
             }
         }
         if let Some(index) = out.iter().position(|o| !o.is_finite()) {
@@ -179,24 +185,32 @@ impl<'a> Policy<'a> {
     /// Deterministic action: the Gaussian mean mapped into the bounds (clip or
     /// tanh-squash, as the header says), or the argmax for a discrete model
     /// (written as `out[0] = index as f32`). `pref` is checked and normalised
-    /// (see [`Preference`]).
+    /// (see [`Preference`]). On error `out` is left untouched.
     pub fn act(&self, obs: &[f32], pref: &[f32], out: &mut [f32]) -> Result<(), Error> {
-        self.act_with(obs, &Preference::for_dim(pref, self.pref_dim())?, out)
+        let pref = Preference::for_dim(pref, self.pref_dim())?;
+        self.act_with(&mut Scratch::new(), obs, &pref, out)
     }
 
-    /// [`act`](Self::act) with an already checked preference.
-    pub fn act_with(&self, obs: &[f32], pref: &Preference, out: &mut [f32]) -> Result<(), Error> {
+    /// [`act`](Self::act) with an already checked preference and the
+    /// caller's scratch space: the fastest path, for control loops.
+    pub fn act_with(
+        &self,
+        scratch: &mut Scratch,
+        obs: &[f32],
+        pref: &Preference,
+        out: &mut [f32],
+    ) -> Result<(), Error> {
         self.check_action_len(out)?;
         match self.layout.action() {
             ActionSpace::Continuous { squash, .. } => {
-                self.forward(obs, pref, out)?;
-                self.squash(squash, out);
+                // Staged in scratch so that `out` is written only on success.
+                let mean = &mut scratch.logits[..out.len()];
+                self.run(&mut scratch.chunk, &mut scratch.hidden, obs, pref, mean)?;
+                self.squash(squash, mean);
+                out.copy_from_slice(mean);
             }
-            ActionSpace::Discrete { n } => {
-                let mut logits = [0.0f32; MAX_HIDDEN_WIDTH];
-                let logits = &mut logits[..n as usize];
-                self.forward(obs, pref, logits)?;
-                out[0] = sample::argmax(logits) as f32;
+            ActionSpace::Discrete { .. } => {
+                out[0] = self.discrete_with(scratch, obs, pref, None)? as f32;
             }
         }
         Ok(())
@@ -204,62 +218,74 @@ impl<'a> Policy<'a> {
 
     /// Deterministic action index of a discrete model.
     pub fn act_discrete(&self, obs: &[f32], pref: &[f32]) -> Result<usize, Error> {
-        let ActionSpace::Discrete { n } = self.layout.action() else {
-            return Err(Error::WrongActionKind);
-        };
-        let mut logits = [0.0f32; MAX_HIDDEN_WIDTH];
-        let logits = &mut logits[..n as usize];
-        self.forward(obs, &Preference::for_dim(pref, self.pref_dim())?, logits)?;
-        Ok(sample::argmax(logits))
+        let pref = Preference::for_dim(pref, self.pref_dim())?;
+        self.discrete_with(&mut Scratch::new(), obs, &pref, None)
     }
 
     /// Stochastic action from caller-supplied uniform noise in [0, 1)
     /// (`noise_len()` values). Continuous: `mean + exp(log_std) · z` with z
     /// from Box–Muller, then mapped into the bounds like [`act`](Self::act);
     /// discrete: a draw from softmax(logits) by inverse CDF (`out[0]`).
-    pub fn sample(
+    pub fn sample(&self, obs: &[f32], pref: &[f32], noise: &[f32], out: &mut [f32]) -> Result<(), Error> {
+        let pref = Preference::for_dim(pref, self.pref_dim())?;
+        self.sample_with(&mut Scratch::new(), obs, &pref, noise, out)
+    }
+
+    /// [`sample`](Self::sample) with a checked preference and caller scratch.
+    pub fn sample_with(
         &self,
+        scratch: &mut Scratch,
         obs: &[f32],
-        pref: &[f32],
+        pref: &Preference,
         noise: &[f32],
         out: &mut [f32],
     ) -> Result<(), Error> {
-        let pref = Preference::for_dim(pref, self.pref_dim())?;
         self.check_action_len(out)?;
         if noise.len() != self.noise_len() {
-            return Err(Error::NoiseLength {
-                expected: self.noise_len(),
-                found: noise.len(),
-            });
+            return Err(Error::NoiseLength { expected: self.noise_len(), found: noise.len() });
         }
         sample::check_uniform(noise)?;
         match self.layout.action() {
             ActionSpace::Continuous { squash, .. } => {
-                self.forward(obs, &pref, out)?;
+                let a = &mut scratch.logits[..out.len()];
+                self.run(&mut scratch.chunk, &mut scratch.hidden, obs, pref, a)?;
                 let log_std = &self.params[self.layout.log_std()];
-                for (k, (a, &ls)) in out.iter_mut().zip(log_std).enumerate() {
+                for (k, (a, &ls)) in a.iter_mut().zip(log_std).enumerate() {
                     let (z0, z1) = sample::gaussian_pair(noise[k & !1], noise[k | 1]);
-                    let z = if k % 2 == 0 { z0 } else { z1 };
-                    *a += libm::expf(ls) * z;
+                    *a += libm::expf(ls) * if k % 2 == 0 { z0 } else { z1 };
                 }
-                self.squash(squash, out);
+                self.squash(squash, a);
+                out.copy_from_slice(a);
             }
-            ActionSpace::Discrete { n } => {
-                let mut logits = [0.0f32; MAX_HIDDEN_WIDTH];
-                let logits = &mut logits[..n as usize];
-                self.forward(obs, &pref, logits)?;
-                out[0] = sample::categorical(logits, noise[0]) as f32;
+            ActionSpace::Discrete { .. } => {
+                out[0] = self.discrete_with(scratch, obs, pref, Some(noise[0]))? as f32;
             }
         }
         Ok(())
     }
 
+    /// Argmax (`u = None`) or softmax draw at `u` of a discrete model.
+    fn discrete_with(
+        &self,
+        scratch: &mut Scratch,
+        obs: &[f32],
+        pref: &Preference,
+        u: Option<f32>,
+    ) -> Result<usize, Error> {
+        let ActionSpace::Discrete { n } = self.layout.action() else {
+            return Err(Error::WrongActionKind);
+        };
+        let logits = &mut scratch.logits[..n as usize];
+        self.run(&mut scratch.chunk, &mut scratch.hidden, obs, pref, logits)?;
+        Ok(match u {
+            None => sample::argmax(logits),
+            Some(u) => sample::categorical(logits, u),
+        })
+    }
+
     fn check_action_len(&self, out: &[f32]) -> Result<(), Error> {
         if out.len() != self.action_len() {
-            return Err(Error::OutputLength {
-                expected: self.action_len(),
-                found: out.len(),
-            });
+            return Err(Error::OutputLength { expected: self.action_len(), found: out.len() });
         }
         Ok(())
     }
@@ -274,5 +300,12 @@ impl<'a> Policy<'a> {
                 Squash::Tanh => lo + 0.5 * (tanh::fast_tanh(*a) + 1.0) * (hi - lo),
             };
         }
+    }
+}
+
+fn activate(activation: Activation, h: &mut [f32]) {
+    match activation {
+        Activation::Tanh => tanh::tanh_in_place(h),
+        Activation::Relu => h.iter_mut().for_each(|v| *v = v.max(0.0)),
     }
 }

@@ -1,0 +1,31 @@
+use crate::limits::{INPUT_CHUNK, MAX_HIDDEN_WIDTH};
+
+/// Evaluation scratch space (about 2.3 KiB).
+///
+/// [`Policy::act`](crate::Policy::act) creates one on the stack per call;
+/// zero-initialising it is part of that call's cost. A control loop that
+/// keeps one (e.g. in a `static` cell or its controller struct) and calls
+/// [`Policy::act_with`](crate::Policy::act_with) skips that work.
+#[derive(Clone, Debug)]
+pub struct Scratch {
+    pub(crate) chunk: [f32; INPUT_CHUNK],
+    pub(crate) hidden: [[f32; MAX_HIDDEN_WIDTH]; 2],
+    pub(crate) logits: [f32; MAX_HIDDEN_WIDTH],
+}
+
+impl Scratch {
+    /// Zeroed scratch space (usable in `const` and `static` items).
+    pub const fn new() -> Self {
+        Scratch {
+            chunk: [0.0; INPUT_CHUNK],
+            hidden: [[0.0; MAX_HIDDEN_WIDTH]; 2],
+            logits: [0.0; MAX_HIDDEN_WIDTH],
+        }
+    }
+}
+
+impl Default for Scratch {
+    fn default() -> Self {
+        Self::new()
+    }
+}
