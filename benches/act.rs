@@ -36,7 +36,10 @@ impl Naive {
                 (n_in, n_out, t, p[l.bias(k)].to_vec())
             })
             .collect();
-        let inv_std = p[l.obs_var()].iter().map(|v| 1.0 / (v + 1e-8).sqrt()).collect();
+        let inv_std = p[l.obs_var()]
+            .iter()
+            .map(|v| 1.0 / (v + 1e-8).sqrt())
+            .collect();
         Naive {
             layers,
             mean: p[l.obs_mean()].to_vec(),
@@ -68,7 +71,10 @@ impl Naive {
             x = y;
         }
         for (k, a) in out.iter_mut().enumerate() {
-            *a = x[k].clamp(self.low.get(k).copied().unwrap_or(f32::MIN), self.high.get(k).copied().unwrap_or(f32::MAX));
+            *a = x[k].clamp(
+                self.low.get(k).copied().unwrap_or(f32::MIN),
+                self.high.get(k).copied().unwrap_or(f32::MAX),
+            );
         }
     }
 }
@@ -79,7 +85,9 @@ fn bench_shape(c: &mut Criterion, name: &str, shape: Shape) {
     let policy = Policy::from_bytes_into(&bytes, &mut storage).expect("fixture model loads");
     let mut rng = SplitMix(3);
     let obs: Vec<f32> = (0..policy.obs_dim()).map(|_| rng.symmetric(2.0)).collect();
-    let pref: Vec<f32> = (0..policy.pref_dim()).map(|_| 0.1 + rng.uniform()).collect();
+    let pref: Vec<f32> = (0..policy.pref_dim())
+        .map(|_| 0.1 + rng.uniform())
+        .collect();
     let mut out = vec![0f32; policy.action_len()];
     let mut group = c.benchmark_group(format!("act/{name}"));
     group.bench_function("d3po-infer", |b| {
@@ -96,9 +104,21 @@ fn bench_shape(c: &mut Criterion, name: &str, shape: Shape) {
 }
 
 fn act(c: &mut Criterion) {
-    bench_shape(c, "building-9d (29+9-64-64-23)", Shape::continuous(29, 9, &[64, 64], 23));
-    bench_shape(c, "humanoid-2d (348+2-64-64-17)", Shape::continuous(348, 2, &[64, 64], 17));
-    bench_shape(c, "minecart (7+3-64-64-6, discrete)", Shape::discrete(7, 3, &[64, 64], 6));
+    bench_shape(
+        c,
+        "building-9d (29+9-64-64-23)",
+        Shape::continuous(29, 9, &[64, 64], 23),
+    );
+    bench_shape(
+        c,
+        "humanoid-2d (348+2-64-64-17)",
+        Shape::continuous(348, 2, &[64, 64], 17),
+    );
+    bench_shape(
+        c,
+        "minecart (7+3-64-64-6, discrete)",
+        Shape::discrete(7, 3, &[64, 64], 6),
+    );
 }
 
 criterion_group!(benches, act);

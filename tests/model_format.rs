@@ -200,7 +200,7 @@ fn content_errors_behind_a_valid_checksum() {
     );
     assert!(matches!(
         with(&|h| {
-            h.obs_dim = 1020;
+            h.obs_dim = 4092;
             h.pref_dim = 5
         }),
         Error::DimOutOfRange {

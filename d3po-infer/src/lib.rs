@@ -41,6 +41,6 @@ mod preference;
 pub use embed::AlignedBytes;
 pub use error::Error;
 pub use format::{ActionSpace, Activation, Header, Layout, ModelFile, Squash};
-pub use policy::{Policy, Scratch};
 pub use policy::tanh::fast_tanh;
+pub use policy::{Policy, Scratch};
 pub use preference::Preference;

@@ -13,17 +13,21 @@ const WIDE: usize = 64;
 #[cfg(not(target_feature = "avx2"))]
 const WIDE: usize = 32;
 
+/// Adds `x · W[:, col..col + B]` to `y[col + skip..col + B]`. With `skip > 0`
+/// the block overlaps columns an earlier block already covered; their sums
+/// are computed but not added, so a ragged tail still runs at full width.
 #[inline(always)]
-fn block<const B: usize>(x: &[f32], w: &[f32], out: usize, col: usize, acc: &mut [f32]) {
+fn block<const B: usize>(x: &[f32], w: &[f32], out: usize, col: usize, skip: usize, y: &mut [f32]) {
     let mut sum = [0.0f32; B];
-    sum.copy_from_slice(&acc[col..col + B]);
     for (&xi, row) in x.iter().zip(w.chunks_exact(out)) {
         let row = &row[col..col + B];
         for (s, &wv) in sum.iter_mut().zip(row) {
             *s += xi * wv;
         }
     }
-    acc[col..col + B].copy_from_slice(&sum);
+    for (yo, s) in y[col + skip..col + B].iter_mut().zip(&sum[skip..]) {
+        *yo += s;
+    }
 }
 
 /// Writes `y = b + xᵀW`. Callers guarantee `w.len() == x.len() * y.len()` and
@@ -39,21 +43,29 @@ pub(crate) fn dense(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
 #[inline]
 pub(crate) fn accumulate(x: &[f32], w: &[f32], y: &mut [f32]) {
     let out = y.len();
-    if out == 0 {
-        return;
-    }
     let mut col = 0;
     while col + WIDE <= out {
-        block::<WIDE>(x, w, out, col, y);
+        block::<WIDE>(x, w, out, col, 0, y);
         col += WIDE;
     }
     while col + 8 <= out {
-        block::<8>(x, w, out, col, y);
+        block::<8>(x, w, out, col, 0, y);
         col += 8;
     }
-    while col < out {
-        block::<1>(x, w, out, col, y);
-        col += 1;
+    // The ragged rest (< 8 columns): one overlapping block ending at `out`.
+    if col < out {
+        if out >= 8 {
+            block::<8>(x, w, out, out - 8, col - (out - 8), y);
+        } else if out >= 4 {
+            block::<4>(x, w, out, 0, 0, y);
+            if out > 4 {
+                block::<4>(x, w, out, out - 4, 8 - out, y);
+            }
+        } else {
+            for c in 0..out {
+                block::<1>(x, w, out, c, 0, y);
+            }
+        }
     }
 }
 
@@ -63,7 +75,20 @@ mod tests {
 
     #[test]
     fn matches_naive_for_awkward_widths() {
-        for (inp, out) in [(1, 1), (3, 7), (38, 64), (64, 23), (5, 97), (2, 130)] {
+        for (inp, out) in [
+            (1, 1),
+            (3, 2),
+            (3, 3),
+            (3, 4),
+            (3, 5),
+            (3, 7),
+            (38, 64),
+            (64, 23),
+            (5, 97),
+            (2, 130),
+            (4, 8),
+            (4, 9),
+        ] {
             let x: Vec<f32> = (0..inp).map(|i| (i as f32 * 0.37).sin()).collect();
             let w: Vec<f32> = (0..inp * out).map(|k| (k as f32 * 0.11).cos()).collect();
             let b: Vec<f32> = (0..out).map(|o| o as f32 * 0.01).collect();

@@ -28,7 +28,10 @@ impl<'a> Policy<'a> {
     /// and values as the file reader does.
     pub fn new(layout: Layout, params: &'a [f32]) -> Result<Self, Error> {
         if params.len() != layout.param_count() {
-            return Err(Error::ParamCount { expected: layout.param_count(), found: params.len() });
+            return Err(Error::ParamCount {
+                expected: layout.param_count(),
+                found: params.len(),
+            });
         }
         layout.check_params(|i| params[i])?;
         Ok(Policy { layout, params })
@@ -39,7 +42,10 @@ impl<'a> Policy<'a> {
     /// [`Error::Misaligned`]; [`Policy::from_bytes_into`] always works.
     pub fn from_bytes(bytes: &'a [u8]) -> Result<Self, Error> {
         let file = ModelFile::parse(bytes)?;
-        Ok(Policy { layout: file.layout, params: file.params_zero_copy()? })
+        Ok(Policy {
+            layout: file.layout,
+            params: file.params_zero_copy()?,
+        })
     }
 
     /// Loads a model file, copying its weights into the front of `storage`
@@ -49,11 +55,17 @@ impl<'a> Policy<'a> {
         let file = ModelFile::parse(bytes)?;
         let n = file.layout.param_count();
         if storage.len() < n {
-            return Err(Error::BufferTooSmall { needed: n, len: storage.len() });
+            return Err(Error::BufferTooSmall {
+                needed: n,
+                len: storage.len(),
+            });
         }
         let (dst, _) = storage.split_at_mut(n);
         file.copy_params(dst)?;
-        Ok(Policy { layout: file.layout, params: dst })
+        Ok(Policy {
+            layout: file.layout,
+            params: dst,
+        })
     }
 
     /// The model's layout (dimensions, action space, parameter ranges).
@@ -123,13 +135,22 @@ impl<'a> Policy<'a> {
     ) -> Result<(), Error> {
         let l = &self.layout;
         if obs.len() != l.obs_dim() {
-            return Err(Error::ObsLength { expected: l.obs_dim(), found: obs.len() });
+            return Err(Error::ObsLength {
+                expected: l.obs_dim(),
+                found: obs.len(),
+            });
         }
         if pref.dim() != l.pref_dim() {
-            return Err(Error::PrefLength { expected: l.pref_dim(), found: pref.dim() });
+            return Err(Error::PrefLength {
+                expected: l.pref_dim(),
+                found: pref.dim(),
+            });
         }
         if out.len() != l.output_dim() {
-            return Err(Error::OutputLength { expected: l.output_dim(), found: out.len() });
+            return Err(Error::OutputLength {
+                expected: l.output_dim(),
+                found: out.len(),
+            });
         }
         if let Some(index) = obs.iter().position(|o| !o.is_finite()) {
             return Err(Error::ObsNonFinite { index });
@@ -146,7 +167,10 @@ impl<'a> Policy<'a> {
         let mean = &self.params[l.obs_mean()];
         let var = &self.params[l.obs_var()];
         let (eps, clip) = (l.obs_epsilon(), l.obs_clip());
-        let chunks = obs.chunks(INPUT_CHUNK).zip(mean.chunks(INPUT_CHUNK)).zip(var.chunks(INPUT_CHUNK));
+        let chunks = obs
+            .chunks(INPUT_CHUNK)
+            .zip(mean.chunks(INPUT_CHUNK))
+            .zip(var.chunks(INPUT_CHUNK));
         // Chunk k uses weight rows k·CHUNK…; `accumulate` reads only as many
         // rows as the chunk has inputs.
         for (((o, m), v), rows) in chunks.zip(w0.chunks(INPUT_CHUNK * n0)) {
@@ -167,9 +191,23 @@ impl<'a> Policy<'a> {
             let w = &self.params[l.weights(layer)];
             let b = &self.params[l.bias(layer)];
             let (x, y): (&[f32], &mut [f32]) = if layer % 2 == 1 {
-                (&h0[..n_in], if layer == last { &mut *out } else { &mut h1[..n_out] })
+                (
+                    &h0[..n_in],
+                    if layer == last {
+                        &mut *out
+                    } else {
+                        &mut h1[..n_out]
+                    },
+                )
             } else {
-                (&h1[..n_in], if layer == last { &mut *out } else { &mut h0[..n_out] })
+                (
+                    &h1[..n_in],
+                    if layer == last {
+                        &mut *out
+                    } else {
+                        &mut h0[..n_out]
+                    },
+                )
             };
             dense::dense(x, w, b, y);
             if layer < last {
@@ -226,7 +264,13 @@ impl<'a> Policy<'a> {
     /// (`noise_len()` values). Continuous: `mean + exp(log_std) · z` with z
     /// from Box–Muller, then mapped into the bounds like [`act`](Self::act);
     /// discrete: a draw from softmax(logits) by inverse CDF (`out[0]`).
-    pub fn sample(&self, obs: &[f32], pref: &[f32], noise: &[f32], out: &mut [f32]) -> Result<(), Error> {
+    pub fn sample(
+        &self,
+        obs: &[f32],
+        pref: &[f32],
+        noise: &[f32],
+        out: &mut [f32],
+    ) -> Result<(), Error> {
         let pref = Preference::for_dim(pref, self.pref_dim())?;
         self.sample_with(&mut Scratch::new(), obs, &pref, noise, out)
     }
@@ -242,7 +286,10 @@ impl<'a> Policy<'a> {
     ) -> Result<(), Error> {
         self.check_action_len(out)?;
         if noise.len() != self.noise_len() {
-            return Err(Error::NoiseLength { expected: self.noise_len(), found: noise.len() });
+            return Err(Error::NoiseLength {
+                expected: self.noise_len(),
+                found: noise.len(),
+            });
         }
         sample::check_uniform(noise)?;
         match self.layout.action() {
@@ -285,7 +332,10 @@ impl<'a> Policy<'a> {
 
     fn check_action_len(&self, out: &[f32]) -> Result<(), Error> {
         if out.len() != self.action_len() {
-            return Err(Error::OutputLength { expected: self.action_len(), found: out.len() });
+            return Err(Error::OutputLength {
+                expected: self.action_len(),
+                found: out.len(),
+            });
         }
         Ok(())
     }

@@ -7,7 +7,9 @@
 //! of [-12, 12]: 4.5e-7 (the unit test re-checks ≤ 1e-6). `libm::tanhf`
 //! costs ~10 ns per call and does not vectorise.
 
-// Coefficients exactly as the fit printed them (f32 rounds them).
+// Coefficients as an earlier run of the fit printed them (f32 rounds them);
+// `scripts/fit_tanh.py` as committed reproduces them to ~6 digits (its own
+// set measures 4.8e-7, these 4.5e-7).
 #![allow(clippy::excessive_precision)]
 
 const CLAMP: f32 = 8.2;
