@@ -16,8 +16,27 @@
 
 use std::fmt;
 
+pub mod building;
+mod checks;
+pub mod deep_sea_treasure;
+pub mod fruit_tree;
+mod fruit_tree_data;
+pub mod minecart;
+pub mod minecart_front;
+pub mod mountain_car;
 mod options;
+mod pareto;
+pub mod registry;
+pub mod resource_gathering;
+mod seeding;
+pub mod time_limit;
+pub mod vector;
+
+pub use checks::{clip_continuous, discrete_index};
 pub use options::EnvOptions;
+pub use registry::{ids, make};
+pub use time_limit::TimeLimit;
+pub use vector::{BatchActions, EpisodeStats, VectorEnv};
 
 /// A box: per-dimension inclusive bounds (±∞ allowed).
 #[derive(Clone, Debug, PartialEq)]

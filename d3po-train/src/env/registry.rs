@@ -1,0 +1,157 @@
+//! Environment ids → constructors, like `gymnasium.make`.
+//!
+//! Every id is built with the episode limit MO-Gymnasium 1.3.2 registers it
+//! with (`max_episode_steps`), applied by [`TimeLimit`]. The option
+//! `max_episode_steps=N` overrides it (`none` removes it), as
+//! `gymnasium.make(id, max_episode_steps=N)` does; all other options go to
+//! the environment, which rejects keys it does not know.
+
+use super::deep_sea_treasure::{DeepSeaTreasure, DstMap};
+use super::fruit_tree::FruitTree;
+use super::minecart::Minecart;
+use super::mountain_car::MoMountainCar;
+use super::resource_gathering::ResourceGathering;
+use super::time_limit::TimeLimit;
+use super::{EnvError, EnvOptions, EnvSpec, MoEnv};
+
+type Build = fn(EnvOptions) -> Result<Box<dyn MoEnv>, EnvError>;
+
+/// A registered environment.
+struct Entry {
+    id: &'static str,
+    /// MO-Gymnasium's `max_episode_steps` for this id (None: not registered with one).
+    max_episode_steps: Option<usize>,
+    build: Build,
+}
+
+fn boxed<E: MoEnv + 'static>(env: Result<E, EnvError>) -> Result<Box<dyn MoEnv>, EnvError> {
+    env.map(|e| Box::new(e) as Box<dyn MoEnv>)
+}
+
+const ENTRIES: &[Entry] = &[
+    Entry {
+        id: "deep-sea-treasure-v0",
+        max_episode_steps: Some(100),
+        build: |o| boxed(DeepSeaTreasure::from_options(DstMap::Convex, o)),
+    },
+    Entry {
+        id: "deep-sea-treasure-concave-v0",
+        max_episode_steps: Some(100),
+        build: |o| boxed(DeepSeaTreasure::from_options(DstMap::Concave, o)),
+    },
+    Entry {
+        id: "fruit-tree-v0",
+        max_episode_steps: None,
+        build: |o| boxed(FruitTree::from_options(o)),
+    },
+    Entry {
+        id: "resource-gathering-v0",
+        max_episode_steps: Some(100),
+        build: |o| boxed(ResourceGathering::from_options(o)),
+    },
+    Entry {
+        id: "minecart-v0",
+        max_episode_steps: Some(1000),
+        build: |o| boxed(Minecart::from_options(false, o)),
+    },
+    Entry {
+        id: "minecart-deterministic-v0",
+        max_episode_steps: Some(1000),
+        build: |o| boxed(Minecart::from_options(true, o)),
+    },
+    Entry {
+        id: "mo-mountaincar-v0",
+        max_episode_steps: Some(200),
+        build: |o| boxed(MoMountainCar::from_options(o)),
+    },
+    Entry {
+        // C-MORL's building env ends its own 480-step episodes.
+        id: "building-9d",
+        max_episode_steps: None,
+        build: super::building::make,
+    },
+];
+
+/// All registered ids, in a stable order.
+pub fn ids() -> Vec<&'static str> {
+    ENTRIES.iter().map(|e| e.id).collect()
+}
+
+/// The limit an id is registered with, or `None` for an unknown id
+/// (`Some(None)`: registered without a limit).
+pub fn registered_limit(id: &str) -> Option<Option<usize>> {
+    ENTRIES
+        .iter()
+        .find(|e| e.id == id)
+        .map(|e| e.max_episode_steps)
+}
+
+fn unknown(id: &str) -> EnvError {
+    EnvError::UnknownId {
+        id: id.to_string(),
+        known: ids().into_iter().map(String::from).collect(),
+    }
+}
+
+/// Builds the environment `id` with its registered episode limit.
+pub fn make(id: &str, mut options: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+    let entry = ENTRIES.iter().find(|e| e.id == id).ok_or_else(|| unknown(id))?;
+    let limit = options.take(id, "max_episode_steps", |v| match v {
+        "none" => Some(None),
+        _ => v.parse::<usize>().ok().filter(|&n| n > 0).map(Some),
+    })?;
+    let env = (entry.build)(options)?;
+    match limit.unwrap_or(entry.max_episode_steps) {
+        Some(n) => Ok(Box::new(TimeLimit::new(env, n)?)),
+        None => Ok(env),
+    }
+}
+
+/// The spec `make(id, options)` would give (builds the env to learn it).
+pub fn spec(id: &str, options: EnvOptions) -> Result<EnvSpec, EnvError> {
+    make(id, options).map(|env| env.spec().clone())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_ids_list_the_known_ones() {
+        match make("nope-v0", EnvOptions::new()) {
+            Err(EnvError::UnknownId { id, known }) => {
+                assert_eq!(id, "nope-v0");
+                assert!(known.iter().any(|k| k == "deep-sea-treasure-v0"));
+                assert!(known.iter().any(|k| k == "building-9d"));
+            }
+            Err(e) => panic!("wrong error {e}"),
+            Ok(_) => panic!("made an unknown env"),
+        }
+    }
+
+    #[test]
+    fn limit_option_overrides_and_removes() {
+        let s = spec("mo-mountaincar-v0", EnvOptions::new()).unwrap();
+        assert_eq!(s.max_episode_steps, Some(200));
+        let s = spec(
+            "mo-mountaincar-v0",
+            EnvOptions::new().with("max_episode_steps", 1000),
+        )
+        .unwrap();
+        assert_eq!(s.max_episode_steps, Some(1000));
+        let s = spec(
+            "mo-mountaincar-v0",
+            EnvOptions::new().with("max_episode_steps", "none"),
+        )
+        .unwrap();
+        assert_eq!(s.max_episode_steps, None);
+        assert!(matches!(
+            make("mo-mountaincar-v0", EnvOptions::new().with("max_episode_steps", 0)),
+            Err(EnvError::BadOption { .. })
+        ));
+        assert!(matches!(
+            make("mo-mountaincar-v0", EnvOptions::new().with("colour", "red")),
+            Err(EnvError::BadOption { .. })
+        ));
+    }
+}

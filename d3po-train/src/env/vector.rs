@@ -1,0 +1,296 @@
+//! N environments stepped together with same-step auto-reset and episode
+//! statistics (MO-Gymnasium's `MOSyncVectorEnv` + `MORecordEpisodeStatistics`).
+//!
+//! Auto-reset happens in the step that ends an episode (Gymnasium's
+//! "same-step" mode): the batch then holds the *reset* observation for that
+//! env, and the observation the episode ended on is kept in
+//! [`VectorEnv::final_obs`] so a trainer can bootstrap a truncated episode.
+//! Buffers are allocated once; a step allocates nothing.
+
+use super::{Action, ActionSpace, EnvError, EnvOptions, EnvSpec, MoEnv, registry};
+
+/// The actions of one batch step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BatchActions<'a> {
+    /// One index per env.
+    Discrete(&'a [usize]),
+    /// `num_envs × action_dim` values, env-major.
+    Continuous(&'a [f64]),
+}
+
+/// Statistics of an episode that ended in the last step (MO-Gymnasium's
+/// `info["episode"]`: `r`, `dr`, `l`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EpisodeStats<'a> {
+    /// Which env.
+    pub env: usize,
+    /// Undiscounted return vector `Σ_t r_t`.
+    pub ret: &'a [f64],
+    /// Discounted return vector `Σ_t γ^t r_t` (t from 0), γ of the vector env.
+    pub disc_ret: &'a [f64],
+    /// Episode length in steps.
+    pub len: usize,
+}
+
+/// A batch of environments with the same spec.
+pub struct VectorEnv {
+    envs: Vec<Box<dyn MoEnv>>,
+    spec: EnvSpec,
+    gamma: f64,
+    obs_dim: usize,
+    reward_dim: usize,
+    obs: Vec<f64>,
+    final_obs: Vec<f64>,
+    rewards: Vec<f64>,
+    terminated: Vec<bool>,
+    truncated: Vec<bool>,
+    // Running episode accumulators, per env.
+    run_return: Vec<f64>,
+    run_disc_return: Vec<f64>,
+    run_discount: Vec<f64>,
+    run_len: Vec<usize>,
+    // Statistics of the episode each env finished in the last step.
+    last_return: Vec<f64>,
+    last_disc_return: Vec<f64>,
+    last_len: Vec<usize>,
+    episodes: u64,
+    ready: bool,
+}
+
+impl VectorEnv {
+    /// Wraps `envs` (at least one, all with the same spaces and objectives);
+    /// `gamma` in `[0, 1]` discounts the episode statistics.
+    pub fn new(envs: Vec<Box<dyn MoEnv>>, gamma: f64) -> Result<Self, EnvError> {
+        let Some(first) = envs.first() else {
+            return Err(EnvError::Other("vector env needs at least one env".into()));
+        };
+        let spec = first.spec().clone();
+        if !(0.0..=1.0).contains(&gamma) {
+            return Err(EnvError::BadOption {
+                env: spec.id,
+                message: format!("gamma={gamma}: must be in [0, 1]"),
+            });
+        }
+        for (i, e) in envs.iter().enumerate() {
+            let s = e.spec();
+            if s.obs_space != spec.obs_space
+                || s.action_space != spec.action_space
+                || s.objectives != spec.objectives
+            {
+                return Err(EnvError::Other(format!(
+                    "vector env: env {i} ({}) does not match env 0 ({})",
+                    s.id, spec.id
+                )));
+            }
+        }
+        let n = envs.len();
+        let (od, rd) = (spec.obs_dim(), spec.reward_dim());
+        Ok(VectorEnv {
+            envs,
+            gamma,
+            obs_dim: od,
+            reward_dim: rd,
+            obs: vec![0.0; n * od],
+            final_obs: vec![0.0; n * od],
+            rewards: vec![0.0; n * rd],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+            run_return: vec![0.0; n * rd],
+            run_disc_return: vec![0.0; n * rd],
+            run_discount: vec![1.0; n],
+            run_len: vec![0; n],
+            last_return: vec![0.0; n * rd],
+            last_disc_return: vec![0.0; n * rd],
+            last_len: vec![0; n],
+            episodes: 0,
+            ready: false,
+            spec,
+        })
+    }
+
+    /// `n` copies of registry env `id`, each built with `options`.
+    pub fn make(id: &str, options: &EnvOptions, n: usize, gamma: f64) -> Result<Self, EnvError> {
+        let envs = (0..n)
+            .map(|_| registry::make(id, options.clone()))
+            .collect::<Result<Vec<_>, _>>()?;
+        VectorEnv::new(envs, gamma)
+    }
+
+    /// Number of envs.
+    pub fn num_envs(&self) -> usize {
+        self.envs.len()
+    }
+
+    /// The common spec (of env 0).
+    pub fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    /// The discount of the episode statistics.
+    pub fn gamma(&self) -> f64 {
+        self.gamma
+    }
+
+    /// Resets every env: env `i` with `seed + i` (wrapping), or all with
+    /// `None`. Returns the observations, `num_envs × obs_dim`.
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f64], EnvError> {
+        self.ready = false;
+        let od = self.obs_dim;
+        for (i, env) in self.envs.iter_mut().enumerate() {
+            let s = seed.map(|s| s.wrapping_add(i as u64));
+            env.reset(s, &mut self.obs[i * od..(i + 1) * od])?;
+        }
+        self.run_return.fill(0.0);
+        self.run_disc_return.fill(0.0);
+        self.run_discount.fill(1.0);
+        self.run_len.fill(0);
+        self.terminated.fill(false);
+        self.truncated.fill(false);
+        self.ready = true;
+        Ok(&self.obs)
+    }
+
+    /// Rejects a batch that does not fit before any env moves, so a bad
+    /// action leaves every env where it was.
+    fn check_actions(&self, actions: BatchActions<'_>) -> Result<(), EnvError> {
+        let n = self.envs.len();
+        let bad = |message: String| EnvError::BadAction {
+            env: self.spec.id.clone(),
+            message,
+        };
+        match (actions, &self.spec.action_space) {
+            (BatchActions::Discrete(a), ActionSpace::Discrete { n: k }) => {
+                if a.len() != n {
+                    return Err(bad(format!("{} actions for {n} envs", a.len())));
+                }
+                if let Some((i, &x)) = a.iter().enumerate().find(|(_, x)| **x >= *k) {
+                    return Err(bad(format!("env {i}: action {x} is out of range 0..{k}")));
+                }
+            }
+            (BatchActions::Continuous(v), ActionSpace::Box(b)) => {
+                if v.len() != n * b.dim() {
+                    return Err(bad(format!(
+                        "{} action values for {n} envs × {} dimensions",
+                        v.len(),
+                        b.dim()
+                    )));
+                }
+                if let Some(k) = v.iter().position(|x| x.is_nan()) {
+                    return Err(bad(format!("env {}: action component is NaN", k / b.dim())));
+                }
+            }
+            (BatchActions::Discrete(_), ActionSpace::Box(_)) => {
+                return Err(bad("continuous action space, got discrete actions".into()));
+            }
+            (BatchActions::Continuous(_), ActionSpace::Discrete { .. }) => {
+                return Err(bad("discrete action space, got continuous actions".into()));
+            }
+        }
+        Ok(())
+    }
+
+    /// Steps every env once. An env whose episode ends is reset at once
+    /// (seed `None`, continuing its stream); see [`VectorEnv::final_obs`]
+    /// and [`VectorEnv::finished`]. Errors: `NeedsReset` before `reset`,
+    /// `BadAction` for a batch that does not fit (nothing moved). Any other
+    /// error leaves the batch half-stepped and requires `reset`.
+    pub fn step(&mut self, actions: BatchActions<'_>) -> Result<(), EnvError> {
+        if !self.ready {
+            return Err(EnvError::NeedsReset {
+                env: self.spec.id.clone(),
+            });
+        }
+        self.check_actions(actions)?;
+        self.ready = false;
+        let (od, rd) = (self.obs_dim, self.reward_dim);
+        let act_dim = self.spec.action_space.len();
+        for (i, env) in self.envs.iter_mut().enumerate() {
+            let action = match actions {
+                BatchActions::Discrete(a) => Action::Discrete(a[i]),
+                BatchActions::Continuous(v) => {
+                    Action::Continuous(&v[i * act_dim..(i + 1) * act_dim])
+                }
+            };
+            let obs = &mut self.obs[i * od..(i + 1) * od];
+            let reward = &mut self.rewards[i * rd..(i + 1) * rd];
+            let info = env.step(action, obs, reward)?;
+            self.terminated[i] = info.terminated;
+            self.truncated[i] = info.truncated;
+
+            let discount = self.run_discount[i];
+            let ret = &mut self.run_return[i * rd..(i + 1) * rd];
+            let disc = &mut self.run_disc_return[i * rd..(i + 1) * rd];
+            for ((r, d), &x) in ret.iter_mut().zip(disc.iter_mut()).zip(reward.iter()) {
+                *r += x;
+                *d += discount * x;
+            }
+            self.run_discount[i] = discount * self.gamma;
+            self.run_len[i] += 1;
+
+            if info.done() {
+                self.last_return[i * rd..(i + 1) * rd].copy_from_slice(ret);
+                self.last_disc_return[i * rd..(i + 1) * rd].copy_from_slice(disc);
+                self.last_len[i] = self.run_len[i];
+                self.episodes += 1;
+                ret.fill(0.0);
+                disc.fill(0.0);
+                self.run_discount[i] = 1.0;
+                self.run_len[i] = 0;
+                self.final_obs[i * od..(i + 1) * od].copy_from_slice(obs);
+                env.reset(None, obs)?;
+            }
+        }
+        self.ready = true;
+        Ok(())
+    }
+
+    /// Observations after the last step or reset, `num_envs × obs_dim`
+    /// (reset observations for envs whose episode just ended).
+    pub fn obs(&self) -> &[f64] {
+        &self.obs
+    }
+
+    /// Rewards of the last step, `num_envs × reward_dim`.
+    pub fn rewards(&self) -> &[f64] {
+        &self.rewards
+    }
+
+    /// `terminated` flags of the last step.
+    pub fn terminated(&self) -> &[bool] {
+        &self.terminated
+    }
+
+    /// `truncated` flags of the last step.
+    pub fn truncated(&self) -> &[bool] {
+        &self.truncated
+    }
+
+    /// Env `i`'s episode ended in the last step.
+    pub fn done(&self, i: usize) -> bool {
+        self.terminated[i] || self.truncated[i]
+    }
+
+    /// The observation env `i`'s episode ended on, if it ended in the last step.
+    pub fn final_obs(&self, i: usize) -> Option<&[f64]> {
+        let od = self.obs_dim;
+        self.done(i).then(|| &self.final_obs[i * od..(i + 1) * od])
+    }
+
+    /// Statistics of the episodes that ended in the last step, by env index.
+    pub fn finished(&self) -> impl Iterator<Item = EpisodeStats<'_>> {
+        let rd = self.reward_dim;
+        (0..self.envs.len())
+            .filter(|&i| self.done(i))
+            .map(move |i| EpisodeStats {
+                env: i,
+                ret: &self.last_return[i * rd..(i + 1) * rd],
+                disc_ret: &self.last_disc_return[i * rd..(i + 1) * rd],
+                len: self.last_len[i],
+            })
+    }
+
+    /// Episodes finished since construction.
+    pub fn episodes_finished(&self) -> u64 {
+        self.episodes
+    }
+}

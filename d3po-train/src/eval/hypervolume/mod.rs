@@ -1,0 +1,297 @@
+//! The hypervolume indicator (maximisation).
+//!
+//! `HV(S; r) = λ(⋃_{u ∈ S} [r, u])`, the Lebesgue measure of the region
+//! between the reference point `r` and the points (paper, App. B, Def. 1;
+//! morl-baselines computes it with pymoo → moocore on negated values).
+//!
+//! Semantics, chosen to match moocore's `hypervolume`:
+//! * a point that does not **strictly** dominate `r` (some `uᵢ ≤ rᵢ`)
+//!   contributes nothing — its box is empty or flat — and is dropped;
+//! * dominated and duplicate points contribute nothing extra;
+//! * the empty front (or one with no point beyond `r`) has HV = 0, the
+//!   measure of an empty union;
+//! * a reference point whose length differs from the points' is an error
+//!   (morl-baselines bug #66 raised an obscure `IndexError` there), and so is
+//!   any NaN or infinite coordinate.
+//!
+//! Exact algorithms (all O(n log n) preprocessing: shift by `r`, drop points
+//! not beyond it, sort):
+//! * d = 1: the largest coordinate;
+//! * d = 2: sweep, O(n log n) ([`sweep2d`]);
+//! * d = 3: dimension sweep with a balanced tree, O(n log n) ([`sweep3d`]);
+//! * d ≥ 4: WFG (While, Bradstreet, Barone 2012) on the non-dominated set,
+//!   with the 3-d sweep as its base case ([`wfg`]).
+//!
+//! For fronts too large for exact computation, [`hypervolume_with`] can
+//! fall back to (or be told to use) a seeded Monte-Carlo estimate with a 95%
+//! interval; [`HvResult::method`] always says which one produced the value.
+
+mod monte_carlo;
+mod rows;
+mod sweep2d;
+mod sweep3d;
+mod wfg;
+
+use serde::{Deserialize, Serialize};
+
+use super::error::{MetricError, check_vectors};
+
+/// Which exact algorithm computed a value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ExactAlgorithm {
+    /// No point beyond the reference, one point, or one objective.
+    Trivial,
+    /// 2-d sweep.
+    Sweep2d,
+    /// 3-d dimension sweep.
+    Sweep3d,
+    /// WFG with a 3-d sweep base case.
+    Wfg,
+}
+
+/// How a hypervolume value was obtained.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum HvMethod {
+    /// Exact value (up to floating-point rounding).
+    Exact {
+        /// The algorithm used.
+        algorithm: ExactAlgorithm,
+    },
+    /// Monte-Carlo estimate: uniform samples in the bounding box of the
+    /// front and the reference point.
+    MonteCarlo {
+        /// Number of samples drawn.
+        samples: u64,
+        /// Seed of the ChaCha8 sample stream.
+        seed: u64,
+        /// 95% confidence interval (Wilson score interval of the hit rate).
+        ci95: [f64; 2],
+        /// Why the estimate was used (asked for, or the exact work budget ran out).
+        reason: String,
+    },
+}
+
+/// A hypervolume value with the method that produced it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct HvResult {
+    /// The hypervolume (or its estimate).
+    pub value: f64,
+    /// Exact or Monte-Carlo, with details.
+    pub method: HvMethod,
+    /// Points that entered the computation: beyond the reference point and,
+    /// for d ≥ 4, non-dominated.
+    pub points_used: usize,
+}
+
+impl HvResult {
+    /// Whether the value is exact.
+    pub fn is_exact(&self) -> bool {
+        matches!(self.method, HvMethod::Exact { .. })
+    }
+}
+
+/// Exact, Monte-Carlo, or exact within a work budget with a Monte-Carlo
+/// fallback.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HvStrategy {
+    /// Always exact, however long it takes.
+    Exact,
+    /// Always the Monte-Carlo estimate.
+    MonteCarlo,
+    /// Exact unless WFG's work counter exceeds `work_budget`, then the
+    /// estimate. The counter depends only on the input, so the choice is
+    /// deterministic (not a wall-clock timeout).
+    Auto {
+        /// Work units (rows limited + dominance comparisons) allowed.
+        work_budget: u64,
+    },
+}
+
+/// Default work budget of [`HvStrategy::Auto`]: about a minute of one core
+/// on the benchmark machine (see docs/METRICS.md).
+pub const DEFAULT_WORK_BUDGET: u64 = 20_000_000_000;
+
+/// Default Monte-Carlo sample count (about ±0.1–0.3% relative 95% interval on
+/// typical fronts).
+pub const DEFAULT_SAMPLES: u64 = 1_000_000;
+
+/// Options of [`hypervolume_with`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct HvOptions {
+    /// Exact, Monte-Carlo or auto.
+    pub strategy: HvStrategy,
+    /// Monte-Carlo samples.
+    pub samples: u64,
+    /// Monte-Carlo seed.
+    pub seed: u64,
+    /// Threads for WFG's outer loop (1 = current thread only). The value
+    /// does not depend on it.
+    pub threads: usize,
+}
+
+impl Default for HvOptions {
+    fn default() -> Self {
+        HvOptions {
+            strategy: HvStrategy::Auto {
+                work_budget: DEFAULT_WORK_BUDGET,
+            },
+            samples: DEFAULT_SAMPLES,
+            seed: 0,
+            threads: 1,
+        }
+    }
+}
+
+/// Points shifted so the reference is the origin, with the points not
+/// strictly beyond it removed, sorted by `rows::cmp_desc_last_first` (and
+/// non-dominated when `d ≥ 4`).
+struct Prepared {
+    d: usize,
+    n: usize,
+    rows: Vec<f64>,
+}
+
+fn prepare<P: AsRef<[f64]>>(points: &[P], reference: &[f64]) -> Result<Prepared, MetricError> {
+    check_vectors("reference point", &[reference], reference.len())?;
+    let d = reference.len();
+    check_vectors("front point", points, d)?;
+    let mut shifted = Vec::with_capacity(points.len() * d);
+    let mut n = 0;
+    for p in points {
+        let p = p.as_ref();
+        if p.iter().zip(reference).all(|(x, r)| x > r) {
+            shifted.extend(p.iter().zip(reference).map(|(x, r)| x - r));
+            n += 1;
+        }
+    }
+    let mut idx = Vec::new();
+    let rows = if d >= 4 {
+        let mut out = Vec::new();
+        let mut work = 0;
+        n = rows::sort_nondominated(&shifted, n, d, &mut idx, &mut out, &mut work);
+        out
+    } else {
+        rows::sort_rows(&shifted, n, d, &mut idx)
+    };
+    Ok(Prepared { d, n, rows })
+}
+
+fn exact(prep: &Prepared, threads: usize, budget: Option<u64>) -> Result<HvResult, wfg::OverBudget> {
+    let Prepared { d, n, ref rows } = *prep;
+    let (value, algorithm) = if n == 0 {
+        (0.0, ExactAlgorithm::Trivial)
+    } else if n == 1 || d == 1 {
+        let v = rows
+            .chunks_exact(d)
+            .map(rows::box_volume)
+            .fold(0.0, f64::max);
+        (v, ExactAlgorithm::Trivial)
+    } else if d == 2 {
+        (sweep2d::area_sorted(rows), ExactAlgorithm::Sweep2d)
+    } else if d == 3 {
+        let mut stair = sweep3d::Staircase::default();
+        (sweep3d::volume_sorted(rows, &mut stair), ExactAlgorithm::Sweep3d)
+    } else {
+        let budget = wfg::Budget::new(budget);
+        (wfg::volume(rows, n, d, threads, &budget)?, ExactAlgorithm::Wfg)
+    };
+    Ok(HvResult {
+        value,
+        method: HvMethod::Exact { algorithm },
+        points_used: n,
+    })
+}
+
+fn monte_carlo(prep: &Prepared, samples: u64, seed: u64, reason: &str) -> HvResult {
+    let (value, ci95) = monte_carlo::estimate(&prep.rows, prep.n, prep.d, samples, seed);
+    HvResult {
+        value,
+        method: HvMethod::MonteCarlo {
+            samples,
+            seed,
+            ci95,
+            reason: reason.to_string(),
+        },
+        points_used: prep.n,
+    }
+}
+
+/// Exact hypervolume of `points` w.r.t. `reference` (maximisation), on the
+/// current thread. See the module docs for the semantics and errors.
+///
+/// ```
+/// use d3po_train::eval::hypervolume::hypervolume;
+/// let front = [[1.0, 3.0], [2.0, 2.0], [3.0, 1.0]];
+/// assert_eq!(hypervolume(&front, &[0.0, 0.0]).unwrap(), 6.0);
+/// ```
+pub fn hypervolume<P: AsRef<[f64]>>(points: &[P], reference: &[f64]) -> Result<f64, MetricError> {
+    let prep = prepare(points, reference)?;
+    match exact(&prep, 1, None) {
+        Ok(r) => Ok(r.value),
+        // Unreachable without a budget; reported rather than panicking.
+        Err(wfg::OverBudget) => Err(MetricError::InvalidArgument(
+            "hypervolume: work budget exceeded".into(),
+        )),
+    }
+}
+
+/// Seeded Monte-Carlo estimate of the hypervolume with a 95% interval.
+pub fn hypervolume_monte_carlo<P: AsRef<[f64]>>(
+    points: &[P],
+    reference: &[f64],
+    samples: u64,
+    seed: u64,
+) -> Result<HvResult, MetricError> {
+    if samples == 0 {
+        return Err(MetricError::InvalidArgument(
+            "Monte-Carlo hypervolume needs at least one sample".into(),
+        ));
+    }
+    let prep = prepare(points, reference)?;
+    Ok(monte_carlo(&prep, samples, seed, "requested"))
+}
+
+/// Hypervolume by the strategy in `options`; the result says which method
+/// produced it.
+pub fn hypervolume_with<P: AsRef<[f64]>>(
+    points: &[P],
+    reference: &[f64],
+    options: &HvOptions,
+) -> Result<HvResult, MetricError> {
+    if options.samples == 0 && options.strategy != HvStrategy::Exact {
+        return Err(MetricError::InvalidArgument(
+            "Monte-Carlo hypervolume needs at least one sample".into(),
+        ));
+    }
+    let prep = prepare(points, reference)?;
+    let threads = options.threads.max(1);
+    match options.strategy {
+        HvStrategy::MonteCarlo => Ok(monte_carlo(&prep, options.samples, options.seed, "requested")),
+        HvStrategy::Exact => exact(&prep, threads, None).map_err(|wfg::OverBudget| {
+            MetricError::InvalidArgument("hypervolume: work budget exceeded".into())
+        }),
+        HvStrategy::Auto { work_budget } => match exact(&prep, threads, Some(work_budget)) {
+            Ok(r) => Ok(r),
+            Err(wfg::OverBudget) => Ok(monte_carlo(
+                &prep,
+                options.samples,
+                options.seed,
+                &format!("exact WFG exceeded its work budget of {work_budget} units"),
+            )),
+        },
+    }
+}
+
+/// Work units WFG spends on a front (for calibrating budgets and benches).
+pub fn exact_work<P: AsRef<[f64]>>(points: &[P], reference: &[f64]) -> Result<u64, MetricError> {
+    let prep = prepare(points, reference)?;
+    if prep.d < 4 || prep.n < 2 {
+        return Ok(prep.n as u64);
+    }
+    let budget = wfg::Budget::new(None);
+    // Without a limit the computation cannot run out of budget.
+    let _ = wfg::volume(&prep.rows, prep.n, prep.d, 1, &budget);
+    Ok(budget.used())
+}

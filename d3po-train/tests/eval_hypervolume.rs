@@ -1,0 +1,241 @@
+//! Hypervolume against independent references: hand-computed values,
+//! brute-force inclusion–exclusion, and counting unit cells of a grid.
+
+use d3po_train::eval::hypervolume::{
+    ExactAlgorithm, HvMethod, HvOptions, HvStrategy, hypervolume, hypervolume_monte_carlo,
+    hypervolume_with,
+};
+use d3po_train::eval::MetricError;
+use rand::seq::SliceRandom;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Σ over non-empty subsets S of (−1)^{|S|+1} λ([r, min S]): the textbook
+/// inclusion–exclusion formula (exponential; n ≤ 10).
+fn inclusion_exclusion(points: &[Vec<f64>], r: &[f64]) -> f64 {
+    let n = points.len();
+    let mut total = 0.0;
+    for mask in 1u32..(1 << n) {
+        let mut corner: Vec<f64> = vec![f64::INFINITY; r.len()];
+        for (i, p) in points.iter().enumerate() {
+            if mask & (1 << i) != 0 {
+                corner.iter_mut().zip(p).for_each(|(c, x)| *c = c.min(*x));
+            }
+        }
+        let vol: f64 = corner.iter().zip(r).map(|(c, ri)| (c - ri).max(0.0)).product();
+        let sign = if mask.count_ones() % 2 == 1 { 1.0 } else { -1.0 };
+        total += sign * vol;
+    }
+    total
+}
+
+/// Number of unit cells `[c, c+1]^d`, `0 ≤ c < side`, whose upper corner is
+/// weakly dominated by some point (reference at the origin, integer points).
+fn grid_count(points: &[Vec<f64>], d: usize, side: usize) -> f64 {
+    let cells = side.pow(d as u32);
+    let mut count = 0;
+    let mut corner = vec![0.0; d];
+    for cell in 0..cells {
+        let mut c = cell;
+        for x in corner.iter_mut() {
+            *x = (c % side) as f64 + 1.0;
+            c /= side;
+        }
+        if points.iter().any(|p| p.iter().zip(&corner).all(|(a, b)| a >= b)) {
+            count += 1;
+        }
+    }
+    count as f64
+}
+
+fn random_front(rng: &mut ChaCha8Rng, n: usize, d: usize, lo: f64, hi: f64) -> Vec<Vec<f64>> {
+    (0..n).map(|_| (0..d).map(|_| rng.random_range(lo..hi)).collect()).collect()
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
+}
+
+#[test]
+fn hand_computed_2d() {
+    let front = [[1.0, 3.0], [2.0, 2.0], [3.0, 1.0]];
+    assert_eq!(hypervolume(&front, &[0.0, 0.0]).unwrap(), 6.0);
+    // Shifted reference: boxes 2×4, 3×3, 4×2 → union 2·4 + 1·3 + 1·2 = 13.
+    assert_eq!(hypervolume(&front, &[-1.0, -1.0]).unwrap(), 13.0);
+    // One point, negative reference.
+    assert_eq!(hypervolume(&[[0.0, 0.0]], &[-1.0, -2.0]).unwrap(), 2.0);
+}
+
+#[test]
+fn hand_computed_3d() {
+    let unit = [[1.0, 1.0, 1.0]];
+    assert_eq!(hypervolume(&unit, &[0.0; 3]).unwrap(), 1.0);
+    // Three 2×1×1 bars through a common unit cube: 3·2 − 3·1 + 1 = 4.
+    let bars = [[2.0, 1.0, 1.0], [1.0, 2.0, 1.0], [1.0, 1.0, 2.0]];
+    assert_eq!(hypervolume(&bars, &[0.0; 3]).unwrap(), 4.0);
+    // A staircase: boxes 3×1×1, 2×2×1 … computed by slabs: z∈(0,1]: area of
+    // {(3,1),(2,2),(1,3)} = 6; z∈(1,2]: {(1,1)} = 1 → 7.
+    let stair = [[3.0, 1.0, 1.0], [2.0, 2.0, 1.0], [1.0, 3.0, 1.0], [1.0, 1.0, 2.0]];
+    assert_eq!(hypervolume(&stair, &[0.0; 3]).unwrap(), 7.0);
+}
+
+#[test]
+fn points_not_strictly_beyond_the_reference_add_nothing() {
+    // (5, −1) is below the reference in y; (0, 7) sits on it in x.
+    let front = [[3.0, 3.0], [5.0, -1.0], [0.0, 7.0]];
+    assert_eq!(hypervolume(&front, &[0.0, 0.0]).unwrap(), 9.0);
+    let only_outside = [[-1.0, 4.0, 4.0, 4.0]];
+    assert_eq!(hypervolume(&only_outside, &[0.0; 4]).unwrap(), 0.0);
+}
+
+#[test]
+fn empty_front_is_zero() {
+    let empty: [[f64; 3]; 0] = [];
+    assert_eq!(hypervolume(&empty, &[0.0; 3]).unwrap(), 0.0);
+}
+
+#[test]
+fn wrong_reference_length_and_nan_are_errors() {
+    let front = [[1.0, 2.0], [2.0, 1.0]];
+    assert!(matches!(
+        hypervolume(&front, &[0.0, 0.0, 0.0]),
+        Err(MetricError::DimensionMismatch { expected: 3, found: 2, index: 0, .. })
+    ));
+    assert!(matches!(
+        hypervolume(&[[1.0, f64::NAN]], &[0.0, 0.0]),
+        Err(MetricError::NonFinite { index: 0, coordinate: 1, .. })
+    ));
+    assert!(matches!(
+        hypervolume(&front, &[f64::NAN, 0.0]),
+        Err(MetricError::NonFinite { .. })
+    ));
+    let none: [[f64; 0]; 0] = [];
+    assert!(matches!(hypervolume(&none, &[]), Err(MetricError::ZeroDimension { .. })));
+}
+
+#[test]
+fn small_random_fronts_match_inclusion_exclusion() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for d in 2..=5 {
+        for n in 1..=8 {
+            for _ in 0..20 {
+                let front = random_front(&mut rng, n, d, -1.0, 3.0);
+                let r: Vec<f64> = (0..d).map(|_| rng.random_range(-1.5..0.0)).collect();
+                let got = hypervolume(&front, &r).unwrap();
+                let want = inclusion_exclusion(&front, &r);
+                assert!(close(got, want), "d={d} n={n}: {got} vs {want}");
+            }
+        }
+    }
+}
+
+#[test]
+fn integer_fronts_match_grid_counting() {
+    // Ties and duplicates are frequent on a small grid; n goes well beyond
+    // what inclusion–exclusion can check, exercising WFG's recursion.
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for (d, side, max_n) in [(2, 12, 60), (3, 8, 60), (4, 6, 40), (5, 5, 30)] {
+        for n in [1, 2, 3, 5, 10, max_n] {
+            for _ in 0..5 {
+                let front: Vec<Vec<f64>> = (0..n)
+                    .map(|_| (0..d).map(|_| rng.random_range(0..=side) as f64).collect())
+                    .collect();
+                let got = hypervolume(&front, &vec![0.0; d]).unwrap();
+                assert_eq!(got, grid_count(&front, d, side), "d={d} n={n}");
+            }
+        }
+    }
+}
+
+#[test]
+fn invariant_under_order_and_dominated_points() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    for d in 2..=6 {
+        let mut front = random_front(&mut rng, 25, d, 1.0, 10.0);
+        let r = vec![0.0; d];
+        let base = hypervolume(&front, &r).unwrap();
+        front.shuffle(&mut rng);
+        assert!(close(hypervolume(&front, &r).unwrap(), base), "order, d={d}");
+        // Dominated copies (each coordinate shrunk) and exact duplicates.
+        let extra: Vec<Vec<f64>> = front
+            .iter()
+            .take(10)
+            .map(|p| p.iter().map(|x| x * rng.random_range(0.3..1.0)).collect())
+            .collect();
+        front.extend(extra);
+        front.extend(front[..5].to_vec());
+        front.shuffle(&mut rng);
+        assert!(close(hypervolume(&front, &r).unwrap(), base), "dominated, d={d}");
+    }
+}
+
+#[test]
+fn one_dimension_is_the_largest_gain() {
+    assert_eq!(hypervolume(&[[2.0], [5.0], [-3.0]], &[1.0]).unwrap(), 4.0);
+}
+
+#[test]
+fn threads_do_not_change_the_value() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let front = random_front(&mut rng, 60, 6, 1.0, 10.0);
+    let r = vec![0.0; 6];
+    let one = hypervolume(&front, &r).unwrap();
+    let opts = HvOptions { strategy: HvStrategy::Exact, threads: 2, ..HvOptions::default() };
+    let two = hypervolume_with(&front, &r, &opts).unwrap();
+    assert_eq!(two.value, one);
+    assert_eq!(two.method, HvMethod::Exact { algorithm: ExactAlgorithm::Wfg });
+}
+
+#[test]
+fn monte_carlo_interval_covers_the_exact_value() {
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    for d in [2, 4, 6] {
+        let front = random_front(&mut rng, 30, d, 1.0, 10.0);
+        let r = vec![0.0; d];
+        let exact = hypervolume(&front, &r).unwrap();
+        let mut covered = 0;
+        for seed in 0..20 {
+            let est = hypervolume_monte_carlo(&front, &r, 20_000, seed).unwrap();
+            let HvMethod::MonteCarlo { ci95, samples, .. } = est.method else {
+                panic!("not labelled Monte-Carlo")
+            };
+            assert_eq!(samples, 20_000);
+            assert!(ci95[0] <= est.value && est.value <= ci95[1]);
+            covered += usize::from(ci95[0] <= exact && exact <= ci95[1]);
+        }
+        // A calibrated 95% interval misses about 1 in 20; 16 of 20 leaves
+        // room for chance but fails a badly calibrated or biased estimate.
+        assert!(covered >= 16, "d={d}: exact value covered {covered}/20 times");
+    }
+}
+
+#[test]
+fn monte_carlo_is_reproducible_and_seeded() {
+    let front = [[1.0, 3.0, 2.0], [2.0, 2.0, 2.0], [3.0, 1.0, 1.0]];
+    let a = hypervolume_monte_carlo(&front, &[0.0; 3], 5000, 1).unwrap();
+    let b = hypervolume_monte_carlo(&front, &[0.0; 3], 5000, 1).unwrap();
+    let c = hypervolume_monte_carlo(&front, &[0.0; 3], 5000, 2).unwrap();
+    assert_eq!(a, b);
+    assert_ne!(a.value, c.value);
+    assert!(hypervolume_monte_carlo(&front, &[0.0; 3], 0, 1).is_err());
+}
+
+#[test]
+fn auto_falls_back_to_monte_carlo_when_the_budget_runs_out() {
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let front = random_front(&mut rng, 80, 6, 1.0, 10.0);
+    let r = vec![0.0; 6];
+    let tight = HvOptions {
+        strategy: HvStrategy::Auto { work_budget: 10 },
+        samples: 10_000,
+        ..HvOptions::default()
+    };
+    let est = hypervolume_with(&front, &r, &tight).unwrap();
+    assert!(!est.is_exact());
+    let HvMethod::MonteCarlo { reason, .. } = &est.method else { unreachable!() };
+    assert!(reason.contains("budget"), "{reason}");
+    let generous = HvOptions { strategy: HvStrategy::Auto { work_budget: u64::MAX }, ..tight };
+    let exact = hypervolume_with(&front, &r, &generous).unwrap();
+    assert!(exact.is_exact());
+    assert_eq!(exact.value, hypervolume(&front, &r).unwrap());
+}
