@@ -6,6 +6,7 @@
 //! * [`sparsity`] — SP in morl-baselines' and in the paper's form.
 //! * [`weights`] — preference sets: Riesz s-energy, Das–Dennis, Dirichlet(1).
 //! * [`crowding`] — crowding distance and the cut to a maximum front size.
+//! * [`front_csv`] — reading a front from CSV (the `metrics` CLI's input).
 //! * [`summary`] — every front metric at once (used by the CLI and reports).
 //! * [`policy_eval`] — roll a preference-conditioned policy out and report.
 //!
@@ -13,6 +14,7 @@
 
 pub mod crowding;
 mod error;
+pub mod front_csv;
 pub mod hypervolume;
 pub mod pareto;
 pub mod policy_eval;

@@ -32,10 +32,10 @@ pub struct FrontMetrics {
     /// Number of weights in that set.
     pub eu_weights_count: usize,
     /// Sparsity, morl-baselines form (sum of squared per-objective gaps / (N−1)).
-    pub sparsity_morl: f64,
+    pub sparsity_morl_baselines: f64,
     /// Sparsity, the paper's App. B form (mean Euclidean gap between
     /// consecutive points in lexicographic order).
-    pub sparsity_paper: f64,
+    pub sparsity_paper_app_b: f64,
     /// Number of points of the front.
     pub cardinality: usize,
 }
@@ -57,8 +57,8 @@ pub fn front_metrics<P: AsRef<[f64]>>(
         eu: expected_utility(front, &weights)?,
         eu_weights,
         eu_weights_count: weights.len(),
-        sparsity_morl: sparsity_morl(front)?,
-        sparsity_paper: sparsity_paper(front)?,
+        sparsity_morl_baselines: sparsity_morl(front)?,
+        sparsity_paper_app_b: sparsity_paper(front)?,
         cardinality: cardinality(front),
     })
 }
