@@ -4,6 +4,10 @@
 //! * [`env`] — the [`env::MoEnv`] interface, native environments, vector env, registry.
 //! * [`eval`] — Pareto filter, hypervolume, expected utility, sparsity, IGD,
 //!   preference sets and policy evaluation.
+//! * [`nn`] — MLP with hand-written backprop on faer, Adam, action distributions.
 
+pub mod algo;
 pub mod env;
 pub mod eval;
+pub mod export;
+pub mod nn;

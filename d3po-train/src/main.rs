@@ -22,6 +22,8 @@ enum Command {
     Env(cli::env::EnvArgs),
     /// Metrics (HV, EU, SP, …) of a front stored as CSV.
     Metrics(cli::metrics::MetricsArgs),
+    /// Train a preference-conditioned policy with D3PO.
+    Train(cli::train::TrainArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -29,6 +31,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Env(args) => cli::env::run(args),
         Command::Metrics(args) => cli::metrics::run(args),
+        Command::Train(args) => cli::train::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

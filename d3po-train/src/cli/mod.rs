@@ -1,3 +1,4 @@
 //! One file per verb.
 pub mod env;
 pub mod metrics;
+pub mod train;

@@ -1,0 +1,258 @@
+//! Hyper-parameters, the two presets, and their validation.
+
+use anyhow::{bail, ensure};
+use serde::{Deserialize, Serialize};
+
+/// Where ω first meets the clipped surrogate (paper App. F, Eq. 11–13).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Scalarization {
+    /// Early Scalarization: ω·A, then one clipped surrogate.
+    Es,
+    /// Mid-stage Vectorial Scalarization: normalise each A_i, weight, one clipped surrogate.
+    Mvs,
+    /// Late-Stage Weighting: one clipped surrogate per objective, weighted by ω after clipping.
+    Lsw,
+}
+
+/// How per-objective rewards are scaled before GAE.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum RewardNorm {
+    /// Divide by the running std of the discounted return (Gymnasium's
+    /// `NormalizeReward`, the usual PPO choice), per objective.
+    Return,
+    /// Centre and scale by the running mean/std of the raw step reward (the
+    /// authors' code), per objective.
+    Reward,
+    /// Leave rewards as they are.
+    None,
+}
+
+/// Named starting points; every field can still be overridden.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Preset {
+    /// The paper's App. J.
+    Paper,
+    /// The authors' public code (reference-systems §1).
+    Authors,
+}
+
+/// Everything that determines a training run (with the seed and the env).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub preset: Preset,
+    pub num_envs: usize,
+    /// Steps per env per rollout; the batch is `num_envs × rollout_steps`.
+    pub rollout_steps: usize,
+    pub minibatches: usize,
+    pub epochs: usize,
+    pub lr: f64,
+    pub gamma: f64,
+    pub gae_lambda: f64,
+    pub clip: f64,
+    pub entropy_coef: f64,
+    pub value_coef: f64,
+    pub max_grad_norm: f64,
+    pub hidden: Vec<usize>,
+    /// Initial (state-independent) log-std of the Gaussian actor.
+    pub log_std_init: f64,
+    pub scalarization: Scalarization,
+    /// λ_div of Eq. 3; 0 disables the diversity regulariser (ablation).
+    pub div_lambda: f64,
+    /// α of Eq. 2.
+    pub div_alpha: f64,
+    /// σ of the Gaussian perturbation ω' = Π_Δ(ω + N(0, σ²)).
+    pub div_noise: f64,
+    /// Floor on the std inside the diversity KL (blow-up guard, see nn::gaussian).
+    pub div_std_floor: f64,
+    pub norm_obs: bool,
+    pub reward_norm: RewardNorm,
+    /// Clip of normalised rewards (and of normalised observations).
+    pub clip_norm: f64,
+    pub norm_adv: bool,
+    /// Dirichlet concentration of the training preferences (1 = uniform on the simplex).
+    pub pref_concentration: f64,
+    /// Evaluate every this many env steps (0: only at the end).
+    pub eval_every: u64,
+    /// Preferences per evaluation (Riesz-energy equally spaced).
+    pub eval_prefs: usize,
+    /// Deterministic episodes per preference.
+    pub eval_episodes: usize,
+}
+
+impl Config {
+    pub fn preset(p: Preset) -> Self {
+        match p {
+            Preset::Paper => Config {
+                preset: p,
+                num_envs: 4,
+                rollout_steps: 128, // batch 512 = 4 × 128 (App. J)
+                minibatches: 32,
+                epochs: 10,
+                lr: 3e-4,
+                gamma: 0.995,
+                gae_lambda: 0.95,
+                clip: 0.2,
+                entropy_coef: 0.0,
+                value_coef: 0.5,
+                max_grad_norm: 0.5,
+                hidden: vec![64, 64],
+                log_std_init: 0.0,
+                scalarization: Scalarization::Lsw,
+                div_lambda: 0.01,
+                div_alpha: 1.0,
+                div_noise: 0.1,
+                div_std_floor: 0.05,
+                norm_obs: true,
+                reward_norm: RewardNorm::Return,
+                clip_norm: 10.0,
+                norm_adv: true,
+                pref_concentration: 1.0,
+                eval_every: 0,
+                eval_prefs: 32,
+                eval_episodes: 1,
+            },
+            Preset::Authors => Config {
+                preset: p,
+                rollout_steps: 2048,
+                hidden: vec![256, 256],
+                log_std_init: -1.0,
+                reward_norm: RewardNorm::Reward,
+                ..Config::preset(Preset::Paper)
+            },
+        }
+    }
+
+    pub fn batch_size(&self) -> usize {
+        self.num_envs * self.rollout_steps
+    }
+
+    pub fn minibatch_size(&self) -> usize {
+        self.batch_size() / self.minibatches.max(1)
+    }
+
+    /// Rejects values the learner cannot use, naming the field.
+    pub fn validate(&self) -> anyhow::Result<()> {
+        ensure!(self.num_envs >= 1, "num_envs must be at least 1");
+        ensure!(self.rollout_steps >= 1, "rollout_steps must be at least 1");
+        ensure!(self.epochs >= 1, "epochs must be at least 1");
+        ensure!(
+            self.minibatches >= 1 && self.minibatches <= self.batch_size(),
+            "minibatches ({}) must be in 1..=batch size ({})",
+            self.minibatches,
+            self.batch_size()
+        );
+        let positive = [
+            ("lr", self.lr),
+            ("clip", self.clip),
+            ("max_grad_norm", self.max_grad_norm),
+            ("clip_norm", self.clip_norm),
+            ("pref_concentration", self.pref_concentration),
+            ("div_std_floor", self.div_std_floor),
+        ];
+        for (name, v) in positive {
+            ensure!(
+                v.is_finite() && v > 0.0,
+                "{name} must be positive and finite, got {v}"
+            );
+        }
+        for (name, v) in [("gamma", self.gamma), ("gae_lambda", self.gae_lambda)] {
+            ensure!(
+                (0.0..=1.0).contains(&v),
+                "{name} must be in [0, 1], got {v}"
+            );
+        }
+        let non_negative = [
+            ("entropy_coef", self.entropy_coef),
+            ("value_coef", self.value_coef),
+            ("div_lambda", self.div_lambda),
+            ("div_alpha", self.div_alpha),
+            ("div_noise", self.div_noise),
+        ];
+        for (name, v) in non_negative {
+            ensure!(
+                v.is_finite() && v >= 0.0,
+                "{name} must be ≥ 0 and finite, got {v}"
+            );
+        }
+        ensure!(self.log_std_init.is_finite(), "log_std_init must be finite");
+        if self.hidden.is_empty() || self.hidden.len() > d3po_infer::limits::MAX_HIDDEN_LAYERS {
+            bail!(
+                "hidden must list 1..={} layer widths, got {:?}",
+                d3po_infer::limits::MAX_HIDDEN_LAYERS,
+                self.hidden
+            );
+        }
+        if let Some(&w) = self
+            .hidden
+            .iter()
+            .find(|&&w| w == 0 || w > d3po_infer::limits::MAX_HIDDEN_WIDTH)
+        {
+            bail!(
+                "hidden width {w} is outside 1..={} (the inference limit)",
+                d3po_infer::limits::MAX_HIDDEN_WIDTH
+            );
+        }
+        ensure!(
+            self.eval_prefs >= 1 && self.eval_episodes >= 1,
+            "eval_prefs and eval_episodes must be at least 1"
+        );
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_preset_is_app_j() {
+        let c = Config::preset(Preset::Paper);
+        assert_eq!(
+            (
+                c.num_envs,
+                c.batch_size(),
+                c.minibatches,
+                c.minibatch_size()
+            ),
+            (4, 512, 32, 16)
+        );
+        assert_eq!(
+            (c.lr, c.gamma, c.gae_lambda, c.clip),
+            (3e-4, 0.995, 0.95, 0.2)
+        );
+        assert_eq!(
+            (c.div_lambda, c.div_alpha, c.hidden.clone()),
+            (0.01, 1.0, vec![64, 64])
+        );
+        assert_eq!(c.scalarization, Scalarization::Lsw);
+        c.validate().unwrap();
+        let a = Config::preset(Preset::Authors);
+        assert_eq!(
+            (a.batch_size(), a.hidden.clone(), a.log_std_init),
+            (8192, vec![256, 256], -1.0)
+        );
+        a.validate().unwrap();
+    }
+
+    #[test]
+    fn bad_values_name_the_field() {
+        let mut c = Config::preset(Preset::Paper);
+        c.gamma = 1.5;
+        assert!(c.validate().unwrap_err().to_string().contains("gamma"));
+        let mut c = Config::preset(Preset::Paper);
+        c.minibatches = 10_000;
+        assert!(
+            c.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("minibatches")
+        );
+        let mut c = Config::preset(Preset::Paper);
+        c.hidden = vec![64, 1000];
+        assert!(c.validate().unwrap_err().to_string().contains("1000"));
+    }
+}

@@ -1,0 +1,70 @@
+//! The paper's App. E diagnostics: how much of the advantage signal early
+//! scalarisation cancels, and how often per-objective gradients conflict.
+
+/// Advantage cancellation rate, batch mean of `1 − |ω·A| / Σ ω_i |A_i|`
+/// (samples whose denominator is 0 are skipped). 0: the objectives agree;
+/// 1: ω·A cancels completely.
+pub fn cancellation_rate(adv: &[f32], omega: &[f32], d: usize) -> f64 {
+    let (mut sum, mut n) = (0.0, 0usize);
+    for (a, w) in adv.chunks_exact(d).zip(omega.chunks_exact(d)) {
+        let dot: f64 = a.iter().zip(w).map(|(&a, &w)| a as f64 * w as f64).sum();
+        let abs: f64 = a
+            .iter()
+            .zip(w)
+            .map(|(&a, &w)| (a as f64).abs() * w as f64)
+            .sum();
+        if abs > 0.0 {
+            sum += 1.0 - dot.abs() / abs;
+            n += 1;
+        }
+    }
+    if n == 0 { 0.0 } else { sum / n as f64 }
+}
+
+/// Fraction of objective pairs (i < j) whose gradients have negative cosine
+/// similarity. Pairs with a zero gradient are not counted.
+pub fn conflict_prevalence(grads: &[Vec<f32>]) -> f64 {
+    let (mut conflicts, mut pairs) = (0usize, 0usize);
+    for i in 0..grads.len() {
+        for j in i + 1..grads.len() {
+            let dot: f64 = grads[i]
+                .iter()
+                .zip(&grads[j])
+                .map(|(&a, &b)| a as f64 * b as f64)
+                .sum();
+            let ni: f64 = grads[i].iter().map(|&a| (a as f64).powi(2)).sum();
+            let nj: f64 = grads[j].iter().map(|&a| (a as f64).powi(2)).sum();
+            if ni > 0.0 && nj > 0.0 {
+                pairs += 1;
+                conflicts += (dot < 0.0) as usize;
+            }
+        }
+    }
+    if pairs == 0 {
+        0.0
+    } else {
+        conflicts as f64 / pairs as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cancellation_by_hand() {
+        // (+1, −1) with ω = (½, ½): full cancellation; (2, 2): none.
+        assert_eq!(cancellation_rate(&[1.0, -1.0, 2.0, 2.0], &[0.5; 4], 2), 0.5);
+        // (3, −1) with ω = (½, ½): 1 − 1/2 = 0.5.
+        assert_eq!(cancellation_rate(&[3.0, -1.0], &[0.5; 2], 2), 0.5);
+        assert_eq!(cancellation_rate(&[0.0, 0.0], &[0.5; 2], 2), 0.0);
+    }
+
+    #[test]
+    fn conflicts_by_hand() {
+        let g = vec![vec![1.0f32, 0.0], vec![-1.0, 0.1], vec![0.5, 0.5]];
+        // Pairs: (0,1) negative, (0,2) positive, (1,2) negative → 2/3.
+        assert!((conflict_prevalence(&g) - 2.0 / 3.0).abs() < 1e-12);
+        assert_eq!(conflict_prevalence(&[vec![1.0], vec![0.0]]), 0.0);
+    }
+}

@@ -1,0 +1,403 @@
+//! A whole training run (Algorithm 1's outer loop): vector-env rollouts with
+//! one ω per env, normalisation, updates, periodic evaluation of the exported
+//! model, and the run directory.
+//!
+//! Determinism: everything random draws from one ChaCha8 stream seeded by
+//! `seed` (envs are reset with `seed + i`), and the maths is single-threaded,
+//! so a seed and a config reproduce the metrics log exactly on one machine.
+
+use super::agent::{Actor, Critic, Head};
+use super::buffer::Rollout;
+use super::config::Config;
+use super::normalize::{RewardNormalizer, RunningMeanStd};
+use super::update::{Learner, UpdateStats};
+use crate::env::{ActionSpace, BatchActions, EnvOptions, EnvSpec, VectorEnv, make};
+use crate::eval::policy_eval::{EvalReport, Protocol, evaluate};
+use crate::eval::weights::PreferenceSet;
+use crate::export;
+use crate::nn::MlpCache;
+use anyhow::{Context, ensure};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Gamma};
+use serde::Serialize;
+use std::time::Instant;
+
+/// What to train on, for how long.
+#[derive(Clone, Debug)]
+pub struct RunSpec {
+    pub env_id: String,
+    pub env_options: EnvOptions,
+    pub total_steps: u64,
+    pub seed: u64,
+}
+
+/// One line of the metrics log (JSON lines).
+#[derive(Clone, Debug, Serialize)]
+pub struct LogLine {
+    pub update: u64,
+    pub steps: u64,
+    pub seconds: f64,
+    pub steps_per_second: f64,
+    pub rollout_seconds: f64,
+    pub update_seconds: f64,
+    pub episodes: u64,
+    /// Mean undiscounted return per objective of the episodes finished in this rollout.
+    pub episode_return: Option<Vec<f64>>,
+    #[serde(flatten)]
+    pub stats: UpdateStats,
+    pub eval_hv: Option<f64>,
+    pub eval_eu: Option<f64>,
+}
+
+/// The state of a run between updates.
+pub struct Trainer {
+    pub cfg: Config,
+    pub run: RunSpec,
+    pub spec: EnvSpec,
+    pub learner: Learner,
+    pub obs_rms: RunningMeanStd,
+    venv: VectorEnv,
+    rewards: RewardNormalizer,
+    rng: ChaCha8Rng,
+    /// Current ω per env, `[N × d]`.
+    omega: Vec<f32>,
+    roll: Rollout,
+    actor_cache: MlpCache,
+    critic_cache: MlpCache,
+    pub steps: u64,
+    pub updates: u64,
+    pub episodes: u64,
+    started: Instant,
+    rollout_seconds: f64,
+    update_seconds: f64,
+}
+
+impl Trainer {
+    pub fn new(cfg: Config, run: RunSpec) -> anyhow::Result<Self> {
+        cfg.validate()?;
+        let mut venv = VectorEnv::make(&run.env_id, &run.env_options, cfg.num_envs, cfg.gamma)?;
+        let spec = venv.spec().clone();
+        let (obs_dim, d) = (spec.obs_dim(), spec.reward_dim());
+        ensure!(d >= 1, "{} has no objectives", spec.id);
+        let head = match &spec.action_space {
+            ActionSpace::Box(b) => Head::Gaussian { dim: b.dim() },
+            ActionSpace::Discrete { n } => Head::Categorical { n: *n },
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(run.seed);
+        let input = obs_dim + d;
+        let actor = Actor::new(input, &cfg.hidden, head, cfg.log_std_init as f32, &mut rng)?;
+        let critic = Critic::new(input, &cfg.hidden, d, &mut rng)?;
+        let roll = Rollout::new(
+            cfg.rollout_steps,
+            cfg.num_envs,
+            d,
+            input,
+            actor.action_width(),
+        );
+        let learner = Learner::new(actor, critic, cfg.lr);
+        let mut omega = vec![0.0; cfg.num_envs * d];
+        for w in omega.chunks_exact_mut(d) {
+            sample_preference(cfg.pref_concentration, &mut rng, w)?;
+        }
+        venv.reset(Some(run.seed))?;
+        Ok(Self {
+            rewards: RewardNormalizer::new(
+                cfg.reward_norm,
+                d,
+                cfg.num_envs,
+                cfg.gamma,
+                cfg.clip_norm,
+            ),
+            obs_rms: RunningMeanStd::new(obs_dim),
+            cfg,
+            run,
+            spec,
+            learner,
+            venv,
+            rng,
+            omega,
+            roll,
+            actor_cache: MlpCache::default(),
+            critic_cache: MlpCache::default(),
+            steps: 0,
+            updates: 0,
+            episodes: 0,
+            started: Instant::now(),
+            rollout_seconds: 0.0,
+            update_seconds: 0.0,
+        })
+    }
+
+    /// The network input rows `[N × (obs + d)]` for raw observations `obs`
+    /// (`[N × obs_dim]`) and preferences `omega`.
+    fn inputs(&self, obs: &[f64], omega: &[f32], rows: usize) -> Vec<f32> {
+        let (od, d) = (self.spec.obs_dim(), self.spec.reward_dim());
+        let mut norm = obs.to_vec();
+        if self.cfg.norm_obs {
+            self.obs_rms.normalize(&mut norm, self.cfg.clip_norm);
+        }
+        let mut x = Vec::with_capacity(rows * (od + d));
+        for r in 0..rows {
+            x.extend(norm[r * od..(r + 1) * od].iter().map(|&v| v as f32));
+            x.extend_from_slice(&omega[r * d..(r + 1) * d]);
+        }
+        x
+    }
+
+    /// Collects one rollout of `T × N` steps (Alg. 1 lines 5–14).
+    fn collect(&mut self) -> anyhow::Result<Vec<Vec<f64>>> {
+        let (n, d, t_max) = (
+            self.cfg.num_envs,
+            self.spec.reward_dim(),
+            self.cfg.rollout_steps,
+        );
+        let (input_dim, aw) = (self.roll.input_dim, self.roll.action_width);
+        let mut finished = Vec::new();
+        let mut actions64 = vec![0.0f64; n * aw];
+        let mut actions_idx = vec![0usize; n];
+        let mut logp = vec![0.0f32; n];
+        for t in 0..t_max {
+            // Observe (updating the running normaliser), act, evaluate.
+            let obs = self.venv.obs().to_vec();
+            if self.cfg.norm_obs {
+                self.obs_rms.update(&obs, n);
+            }
+            let x = self.inputs(&obs, &self.omega, n);
+            let out = self
+                .learner
+                .actor
+                .forward(&x, n, &mut self.actor_cache)
+                .to_vec();
+            let rows = t * n..(t + 1) * n;
+            let actions = &mut self.roll.actions[rows.start * aw..rows.end * aw];
+            self.learner
+                .actor
+                .sample(&out, &mut self.rng, actions, &mut logp);
+            let values = self
+                .learner
+                .critic
+                .mlp
+                .forward(&x, n, &mut self.critic_cache);
+            self.roll.values[rows.start * d..rows.end * d].copy_from_slice(values);
+            self.roll.inputs[rows.start * input_dim..rows.end * input_dim].copy_from_slice(&x);
+            self.roll.logp[rows.clone()].copy_from_slice(&logp);
+            self.roll.omega[rows.start * d..rows.end * d].copy_from_slice(&self.omega);
+
+            // Step the envs (sampled actions go unclipped; continuous envs clip).
+            let batch = match self.learner.actor.head {
+                Head::Gaussian { .. } => {
+                    actions64
+                        .iter_mut()
+                        .zip(actions.iter())
+                        .for_each(|(a, &b)| *a = b as f64);
+                    BatchActions::Continuous(&actions64)
+                }
+                Head::Categorical { .. } => {
+                    actions_idx
+                        .iter_mut()
+                        .zip(actions.iter())
+                        .for_each(|(a, &b)| *a = b as usize);
+                    BatchActions::Discrete(&actions_idx)
+                }
+            };
+            self.venv
+                .step(batch)
+                .with_context(|| format!("stepping {}", self.spec.id))?;
+            self.steps += n as u64;
+            let mut reward = self.venv.rewards().to_vec();
+            if let Some(k) = reward.iter().position(|r| !r.is_finite()) {
+                anyhow::bail!(
+                    "{} returned a non-finite reward (env {}, objective {})",
+                    self.spec.id,
+                    k / d,
+                    k % d
+                );
+            }
+            for ep in self.venv.finished() {
+                finished.push(ep.ret.to_vec());
+            }
+            let done: Vec<bool> = (0..n).map(|i| self.venv.done(i)).collect();
+            self.rewards.apply(&mut reward, &done);
+            self.roll.rewards[rows.start * d..rows.end * d]
+                .iter_mut()
+                .zip(&reward)
+                .for_each(|(r, &v)| *r = v as f32);
+
+            // Bootstrap targets of envs whose episode ended now: 0 after a
+            // terminal state, V(final obs, ω) after a truncation; then a new ω.
+            for i in 0..n {
+                let k = t * n + i;
+                self.roll.episode_end[k] = done[i];
+                if !done[i] {
+                    continue;
+                }
+                let target = &mut self.roll.next_values[k * d..(k + 1) * d];
+                if self.venv.terminated()[i] {
+                    target.fill(0.0);
+                } else if let Some(final_obs) = self.venv.final_obs(i) {
+                    let x = self.inputs(final_obs, &self.omega[i * d..(i + 1) * d], 1);
+                    let v = self
+                        .learner
+                        .critic
+                        .mlp
+                        .forward(&x, 1, &mut self.critic_cache);
+                    self.roll.next_values[k * d..(k + 1) * d].copy_from_slice(v);
+                }
+                sample_preference(
+                    self.cfg.pref_concentration,
+                    &mut self.rng,
+                    &mut self.omega[i * d..(i + 1) * d],
+                )?;
+                self.episodes += 1;
+            }
+        }
+        // Targets of the still-running episodes: the next row's value, or V of
+        // the current observation after the last step.
+        let obs = self.venv.obs().to_vec();
+        let x = self.inputs(&obs, &self.omega, n);
+        let last = self
+            .learner
+            .critic
+            .mlp
+            .forward(&x, n, &mut self.critic_cache)
+            .to_vec();
+        for t in 0..t_max {
+            for i in 0..n {
+                let k = t * n + i;
+                if self.roll.episode_end[k] {
+                    continue;
+                }
+                let src = if t + 1 < t_max {
+                    self.roll.values[(k + n) * d..(k + n + 1) * d].to_vec()
+                } else {
+                    last[i * d..(i + 1) * d].to_vec()
+                };
+                self.roll.next_values[k * d..(k + 1) * d].copy_from_slice(&src);
+            }
+        }
+        Ok(finished)
+    }
+
+    /// One rollout and one update; returns the log line.
+    pub fn iterate(&mut self) -> anyhow::Result<LogLine> {
+        let t0 = Instant::now();
+        let finished = self.collect()?;
+        let t1 = Instant::now();
+        let stats = self
+            .learner
+            .update(&mut self.roll, &self.cfg, &mut self.rng);
+        let t2 = Instant::now();
+        ensure!(
+            [
+                stats.value_loss,
+                stats.policy_objective,
+                stats.diversity_loss
+            ]
+            .iter()
+            .all(|v| v.is_finite())
+                && self
+                    .learner
+                    .actor
+                    .mlp
+                    .params()
+                    .iter()
+                    .chain(&self.learner.actor.log_std)
+                    .all(|p| p.is_finite()),
+            "training diverged at update {} (non-finite loss or parameters: value loss {}, policy objective {}, diversity {})",
+            self.updates + 1,
+            stats.value_loss,
+            stats.policy_objective,
+            stats.diversity_loss
+        );
+        self.rollout_seconds += (t1 - t0).as_secs_f64();
+        self.update_seconds += (t2 - t1).as_secs_f64();
+        self.updates += 1;
+        let seconds = self.started.elapsed().as_secs_f64();
+        let d = self.spec.reward_dim();
+        let episode_return = (!finished.is_empty()).then(|| {
+            (0..d)
+                .map(|j| finished.iter().map(|r| r[j]).sum::<f64>() / finished.len() as f64)
+                .collect()
+        });
+        Ok(LogLine {
+            update: self.updates,
+            steps: self.steps,
+            seconds,
+            steps_per_second: self.steps as f64 / seconds.max(1e-9),
+            rollout_seconds: self.rollout_seconds,
+            update_seconds: self.update_seconds,
+            episodes: self.episodes,
+            episode_return,
+            stats,
+            eval_hv: None,
+            eval_eu: None,
+        })
+    }
+
+    /// The current actor as a d3po-infer model file.
+    pub fn export(&self) -> anyhow::Result<Vec<u8>> {
+        let rms = self.cfg.norm_obs.then_some(&self.obs_rms);
+        export::encode(&self.learner.actor, rms, self.cfg.clip_norm, &self.spec)
+    }
+
+    /// Evaluates the exported model (what ships, run by d3po-infer) with
+    /// `prefs` energy weights × `episodes` deterministic episodes under `protocol`.
+    pub fn evaluate(
+        &self,
+        protocol: &Protocol,
+        prefs: usize,
+        episodes: usize,
+    ) -> anyhow::Result<EvalReport> {
+        let bytes = self.export()?;
+        let mut storage = vec![0f32; bytes.len() / 4];
+        let mut policy = d3po_infer::Policy::from_bytes_into(&bytes, &mut storage)
+            .map_err(|e| anyhow::anyhow!("exported model: {e}"))?;
+        let set = PreferenceSet::Energy {
+            count: prefs,
+            seed: 42,
+        };
+        let weights = set.generate(self.spec.reward_dim())?;
+        let (id, options) = (self.run.env_id.clone(), self.run.env_options.clone());
+        let mut report = evaluate(
+            || Ok(make(&id, options.clone())?),
+            &mut policy,
+            &weights,
+            episodes,
+            protocol,
+        )?;
+        report.preference_set = Some(set);
+        Ok(report)
+    }
+}
+
+/// ω ~ Dirichlet(c) (c = 1: uniform on the simplex), via normalised Gammas.
+fn sample_preference(
+    concentration: f64,
+    rng: &mut impl Rng,
+    out: &mut [f32],
+) -> anyhow::Result<()> {
+    let gamma = Gamma::new(concentration, 1.0).context("Dirichlet concentration")?;
+    loop {
+        let g: Vec<f64> = out.iter().map(|_| gamma.sample(rng)).collect();
+        let sum: f64 = g.iter().sum();
+        if sum > 0.0 {
+            out.iter_mut()
+                .zip(&g)
+                .for_each(|(o, &x)| *o = (x / sum) as f32);
+            return Ok(());
+        }
+    }
+}
+
+impl Trainer {
+    /// Wall time since the trainer was built.
+    pub fn elapsed_seconds(&self) -> f64 {
+        self.started.elapsed().as_secs_f64()
+    }
+
+    /// Seconds spent collecting rollouts and updating.
+    pub fn split_seconds(&self) -> (f64, f64) {
+        (self.rollout_seconds, self.update_seconds)
+    }
+}

@@ -1,0 +1,602 @@
+//! The D3PO update (Algorithm 1, lines 15–27), top to bottom.
+
+use super::agent::{Actor, Critic, Head};
+use super::buffer::Rollout;
+use super::config::{Config, Scalarization};
+use super::diagnostics::{cancellation_rate, conflict_prevalence};
+use super::diversity;
+use super::gae::{GaeInput, gae};
+use super::scalarize::{
+    Surrogate, early_scalarization, late_stage_weighting, mid_vectorial_scalarization,
+};
+use crate::nn::{Adam, MlpCache, categorical, clip_grad_norm, gaussian};
+use rand::Rng;
+use rand::seq::SliceRandom;
+use serde::Serialize;
+
+/// What one update did, averaged over its minibatches (logged per update).
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct UpdateStats {
+    pub policy_objective: f64,
+    pub value_loss: f64,
+    pub entropy: f64,
+    pub diversity_loss: f64,
+    pub approx_kl: f64,
+    pub clip_fraction: f64,
+    /// App. E: batch mean of 1 − |ω·A| / Σ ω_i|A_i| on the raw advantages.
+    pub advantage_cancellation: f64,
+    /// App. E: fraction of objective pairs with negative gradient cosine
+    /// (first minibatch, before any step).
+    pub gradient_conflict: f64,
+    pub actor_grad_norm: f64,
+    pub critic_grad_norm: f64,
+    pub mean_std: f64,
+}
+
+/// Actor, critic and their optimisers (separate Adams; the critic steps first
+/// in each minibatch, as in Alg. 1 and the authors' code).
+pub struct Learner {
+    pub actor: Actor,
+    pub critic: Critic,
+    actor_opt: Adam,
+    log_std_opt: Adam,
+    critic_opt: Adam,
+}
+
+/// Minibatch working buffers, reused.
+#[derive(Default)]
+struct Scratch {
+    x: Vec<f32>,
+    x_perturbed: Vec<f32>,
+    actions: Vec<f32>,
+    logp_old: Vec<f32>,
+    adv: Vec<f32>,
+    ret: Vec<f32>,
+    omega: Vec<f32>,
+    omega_perturbed: Vec<f32>,
+    actor_cache: MlpCache,
+    perturbed_cache: MlpCache,
+    critic_cache: MlpCache,
+}
+
+impl Learner {
+    pub fn new(actor: Actor, critic: Critic, lr: f64) -> Self {
+        let lr = lr as f32;
+        Self {
+            actor_opt: Adam::new(actor.mlp.params().len(), lr),
+            log_std_opt: Adam::new(actor.log_std.len(), lr),
+            critic_opt: Adam::new(critic.mlp.params().len(), lr),
+            actor,
+            critic,
+        }
+    }
+
+    pub fn update(&mut self, roll: &mut Rollout, cfg: &Config, rng: &mut impl Rng) -> UpdateStats {
+        let d = roll.dim;
+
+        // Per-objective GAE on the unweighted (normalised) rewards (§4.2, Alg. 1 line 15).
+        let input = GaeInput {
+            rewards: &roll.rewards,
+            values: &roll.values,
+            next_values: &roll.next_values,
+            episode_end: &roll.episode_end,
+            steps: roll.steps,
+            envs: roll.envs,
+            dim: d,
+        };
+        let (mut adv, mut ret) = (vec![0.0; roll.adv.len()], vec![0.0; roll.ret.len()]);
+        gae(&input, cfg.gamma, cfg.gae_lambda, &mut adv, &mut ret);
+        roll.adv = adv;
+        roll.ret = ret;
+
+        let mut stats = UpdateStats {
+            advantage_cancellation: cancellation_rate(&roll.adv, &roll.omega, d),
+            ..UpdateStats::default()
+        };
+        let mut s = Scratch::default();
+        let mut order: Vec<usize> = (0..roll.len()).collect();
+        let mb = cfg.minibatch_size().max(1);
+        let mut n = 0.0;
+        for epoch in 0..cfg.epochs {
+            order.shuffle(rng);
+            for (m, idx) in order.chunks(mb).enumerate() {
+                self.gather(roll, idx, &mut s);
+                if epoch == 0 && m == 0 {
+                    stats.gradient_conflict = self.gradient_conflict(&mut s, d, cfg);
+                }
+                let (value_loss, critic_norm) = self.critic_step(&mut s, d, cfg);
+                let a = self.actor_step(&mut s, d, cfg, rng);
+                stats.value_loss += value_loss;
+                stats.critic_grad_norm += critic_norm;
+                stats.policy_objective += a.policy_objective;
+                stats.entropy += a.entropy;
+                stats.diversity_loss += a.diversity_loss;
+                stats.approx_kl += a.approx_kl;
+                stats.clip_fraction += a.clip_fraction;
+                stats.actor_grad_norm += a.grad_norm;
+                n += 1.0;
+            }
+        }
+        for v in [
+            &mut stats.value_loss,
+            &mut stats.critic_grad_norm,
+            &mut stats.policy_objective,
+            &mut stats.entropy,
+            &mut stats.diversity_loss,
+            &mut stats.approx_kl,
+            &mut stats.clip_fraction,
+            &mut stats.actor_grad_norm,
+        ] {
+            *v /= n;
+        }
+        stats.mean_std = self
+            .actor
+            .log_std
+            .iter()
+            .map(|l| (*l as f64).exp())
+            .sum::<f64>()
+            / self.actor.log_std.len().max(1) as f64;
+        stats
+    }
+
+    fn gather(&self, roll: &Rollout, idx: &[usize], s: &mut Scratch) {
+        Rollout::gather(&roll.inputs, roll.input_dim, idx, &mut s.x);
+        Rollout::gather(&roll.actions, roll.action_width, idx, &mut s.actions);
+        Rollout::gather(&roll.logp, 1, idx, &mut s.logp_old);
+        Rollout::gather(&roll.adv, roll.dim, idx, &mut s.adv);
+        Rollout::gather(&roll.ret, roll.dim, idx, &mut s.ret);
+        Rollout::gather(&roll.omega, roll.dim, idx, &mut s.omega);
+    }
+}
+
+/// The actor loss and its gradient (parameters, log-std).
+// `loss` is what the gradient check differentiates numerically.
+#[cfg_attr(not(test), allow(dead_code))]
+struct ActorGradients {
+    loss: f64,
+    params: Vec<f32>,
+    log_std: Vec<f32>,
+    step: ActorStep,
+}
+
+/// Per-minibatch actor figures.
+struct ActorStep {
+    policy_objective: f64,
+    entropy: f64,
+    diversity_loss: f64,
+    approx_kl: f64,
+    clip_fraction: f64,
+    grad_norm: f64,
+}
+
+impl Learner {
+    /// Critic: L = c_v · mean_t (1/d) Σ_i (V_i(s, ω) − G_i)² on the unweighted
+    /// returns (Alg. 1 lines 19–21); returns (loss, gradient norm before clipping).
+    fn critic_step(&mut self, s: &mut Scratch, d: usize, cfg: &Config) -> (f64, f64) {
+        let rows = s.omega.len() / d;
+        let v = self.critic.mlp.forward(&s.x, rows, &mut s.critic_cache);
+        let scale = cfg.value_coef / (rows * d) as f64;
+        let mut loss = 0.0;
+        let d_v: Vec<f32> = v
+            .iter()
+            .zip(&s.ret)
+            .map(|(&v, &g)| {
+                let e = v as f64 - g as f64;
+                loss += scale * e * e;
+                (2.0 * scale * e) as f32
+            })
+            .collect();
+        let mut grads = vec![0.0; self.critic.mlp.params().len()];
+        self.critic
+            .mlp
+            .backward(&mut s.critic_cache, &d_v, &mut grads);
+        let norm = clip_grad_norm(&mut [&mut grads], cfg.max_grad_norm);
+        self.critic_opt.step(self.critic.mlp.params_mut(), &grads);
+        (loss, norm)
+    }
+
+    /// Actor step: gradients of the actor loss, global-norm clip, Adam.
+    fn actor_step(
+        &mut self,
+        s: &mut Scratch,
+        d: usize,
+        cfg: &Config,
+        rng: &mut impl Rng,
+    ) -> ActorStep {
+        let mut g = self.actor_gradients(s, d, cfg, rng);
+        let grad_norm = clip_grad_norm(&mut [&mut g.params, &mut g.log_std], cfg.max_grad_norm);
+        self.actor_opt.step(self.actor.mlp.params_mut(), &g.params);
+        self.log_std_opt.step(&mut self.actor.log_std, &g.log_std);
+        ActorStep {
+            grad_norm,
+            ..g.step
+        }
+    }
+
+    /// Actor loss L = −Σ_i ω_i L_clip^(i) − β H + λ_div L_div (Eq. 3, Alg. 1
+    /// lines 22–26) and its gradient.
+    fn actor_gradients(
+        &self,
+        s: &mut Scratch,
+        d: usize,
+        cfg: &Config,
+        rng: &mut impl Rng,
+    ) -> ActorGradients {
+        let rows = s.omega.len() / d;
+        let k = self.actor.mlp.output_dim();
+        let out = self
+            .actor
+            .mlp
+            .forward(&s.x, rows, &mut s.actor_cache)
+            .to_vec();
+
+        // Ratio ρ_t = π(a_t|s_t,ω_t) / π_old(a_t|s_t,ω_t).
+        let logp = self.log_probs(&out, &s.actions);
+        let ratio: Vec<f64> = logp
+            .iter()
+            .zip(&s.logp_old)
+            .map(|(&l, &o)| (l - o as f64).exp())
+            .collect();
+        let approx_kl = ratio.iter().map(|&r| (r - 1.0) - r.ln()).sum::<f64>() / rows as f64;
+
+        // Surrogate: where ω meets the clip (ES, MVS or LSW).
+        let sur = surrogate(cfg, &ratio, &s.adv, &s.omega, d);
+
+        // ∂L/∂(network output) and ∂L/∂log σ, accumulated term by term.
+        let mut d_out = vec![0.0f32; rows * k];
+        let mut d_log_std = vec![0.0f32; self.actor.log_std.len()];
+        let mut entropy = 0.0;
+        for t in 0..rows {
+            // −J: ∂(−J)/∂log π_t = −(∂J/∂ρ_t) ρ_t.
+            let scale = -sur.d_ratio[t] * ratio[t];
+            let o = &out[t * k..(t + 1) * k];
+            let g = &mut d_out[t * k..(t + 1) * k];
+            match self.actor.head {
+                Head::Gaussian { dim } => {
+                    let a = &s.actions[t * dim..(t + 1) * dim];
+                    gaussian::log_prob_grad(a, o, &self.actor.log_std, scale, g, &mut d_log_std);
+                }
+                Head::Categorical { n } => {
+                    let mut lp = vec![0.0; n];
+                    categorical::log_softmax(o, &mut lp);
+                    categorical::log_prob_grad(&lp, s.actions[t] as usize, scale, g);
+                    entropy += categorical::entropy(&lp) / rows as f64;
+                    categorical::entropy_grad(&lp, -cfg.entropy_coef / rows as f64, g);
+                }
+            }
+        }
+        if let Head::Gaussian { .. } = self.actor.head {
+            // State-independent std: H = Σ_j log σ_j + const, ∂H/∂log σ_j = 1.
+            entropy = gaussian::entropy(&self.actor.log_std);
+            d_log_std
+                .iter_mut()
+                .for_each(|g| *g -= cfg.entropy_coef as f32);
+        }
+
+        // Diversity (Eq. 2) on a second forward pass with ω' = Π_Δ(ω + N(0, σ²)).
+        let mut diversity_loss = 0.0;
+        let mut d_out_perturbed = vec![0.0f32; rows * k];
+        if cfg.div_lambda > 0.0 {
+            diversity_loss = self.diversity(s, d, cfg, rng, &out, &mut d_out, &mut d_out_perturbed);
+        }
+
+        // Backward through both branches.
+        let mut params = vec![0.0; self.actor.mlp.params().len()];
+        self.actor
+            .mlp
+            .backward(&mut s.actor_cache, &d_out, &mut params);
+        if cfg.div_lambda > 0.0 {
+            self.actor
+                .mlp
+                .backward(&mut s.perturbed_cache, &d_out_perturbed, &mut params);
+        }
+        let loss = -sur.objective - cfg.entropy_coef * entropy + cfg.div_lambda * diversity_loss;
+        ActorGradients {
+            loss,
+            params,
+            log_std: d_log_std,
+            step: ActorStep {
+                policy_objective: sur.objective,
+                entropy,
+                diversity_loss,
+                approx_kl,
+                clip_fraction: sur.clip_fraction,
+                grad_norm: 0.0,
+            },
+        }
+    }
+
+    /// Adds λ_div ∂L_div/∂output to `d_out` (branch ω) and `d_out_perturbed`
+    /// (branch ω'); returns L_div. The perturbed forward pass stays in
+    /// `s.perturbed_cache` for the backward pass.
+    #[allow(clippy::too_many_arguments)]
+    fn diversity(
+        &self,
+        s: &mut Scratch,
+        d: usize,
+        cfg: &Config,
+        rng: &mut impl Rng,
+        out: &[f32],
+        d_out: &mut [f32],
+        d_out_perturbed: &mut [f32],
+    ) -> f64 {
+        let rows = s.omega.len() / d;
+        let (k, width) = (self.actor.mlp.output_dim(), self.actor.mlp.input_dim());
+        s.omega_perturbed.resize(s.omega.len(), 0.0);
+        s.x_perturbed.clear();
+        s.x_perturbed.extend_from_slice(&s.x);
+        for t in 0..rows {
+            let (w, w2) = (
+                &s.omega[t * d..(t + 1) * d],
+                &mut s.omega_perturbed[t * d..(t + 1) * d],
+            );
+            diversity::perturb(w, cfg.div_noise, rng, w2);
+            // ω is the last d inputs of each row.
+            s.x_perturbed[(t + 1) * width - d..(t + 1) * width].copy_from_slice(w2);
+        }
+        let out2 = self
+            .actor
+            .mlp
+            .forward(&s.x_perturbed, rows, &mut s.perturbed_cache);
+        let mut kl = vec![0.0; rows];
+        let n_act = match self.actor.head {
+            Head::Gaussian { dim } => dim,
+            Head::Categorical { n } => n,
+        };
+        let (mut lp, mut lq) = (vec![0.0; n_act], vec![0.0; n_act]);
+        for t in 0..rows {
+            let (a, b) = (&out[t * k..(t + 1) * k], &out2[t * k..(t + 1) * k]);
+            kl[t] = match self.actor.head {
+                Head::Gaussian { .. } => {
+                    gaussian::kl_shared_std(a, b, &self.actor.log_std, cfg.div_std_floor)
+                }
+                Head::Categorical { .. } => {
+                    categorical::log_softmax(a, &mut lp);
+                    categorical::log_softmax(b, &mut lq);
+                    categorical::kl(&lp, &lq)
+                }
+            };
+        }
+        let (loss, d_kl) =
+            diversity::loss_and_grad(&kl, &s.omega, &s.omega_perturbed, d, cfg.div_alpha);
+        for t in 0..rows {
+            let scale = cfg.div_lambda * d_kl[t];
+            let (a, b) = (&out[t * k..(t + 1) * k], &out2[t * k..(t + 1) * k]);
+            let (ga, gb) = (
+                &mut d_out[t * k..(t + 1) * k],
+                &mut d_out_perturbed[t * k..(t + 1) * k],
+            );
+            match self.actor.head {
+                Head::Gaussian { .. } => gaussian::kl_shared_std_grad(
+                    a,
+                    b,
+                    &self.actor.log_std,
+                    cfg.div_std_floor,
+                    scale,
+                    ga,
+                    gb,
+                ),
+                Head::Categorical { .. } => {
+                    categorical::log_softmax(a, &mut lp);
+                    categorical::log_softmax(b, &mut lq);
+                    categorical::kl_grad(&lp, &lq, scale, ga, gb);
+                }
+            }
+        }
+        loss
+    }
+
+    /// log π(a_t | s_t, ω_t) for each row of network outputs.
+    fn log_probs(&self, out: &[f32], actions: &[f32]) -> Vec<f64> {
+        let k = self.actor.mlp.output_dim();
+        match self.actor.head {
+            Head::Gaussian { dim } => out
+                .chunks_exact(k)
+                .zip(actions.chunks_exact(dim))
+                .map(|(o, a)| gaussian::log_prob(a, o, &self.actor.log_std))
+                .collect(),
+            Head::Categorical { n } => {
+                let mut lp = vec![0.0; n];
+                out.chunks_exact(k)
+                    .zip(actions)
+                    .map(|(o, &a)| {
+                        categorical::log_softmax(o, &mut lp);
+                        lp[a as usize]
+                    })
+                    .collect()
+            }
+        }
+    }
+
+    /// App. E: gradients of each objective's own clipped surrogate
+    /// (normalised advantage, unweighted), pairwise cosine < 0 counted.
+    fn gradient_conflict(&self, s: &mut Scratch, d: usize, cfg: &Config) -> f64 {
+        if d < 2 {
+            return 0.0;
+        }
+        let rows = s.omega.len() / d;
+        let k = self.actor.mlp.output_dim();
+        let out = self
+            .actor
+            .mlp
+            .forward(&s.x, rows, &mut s.actor_cache)
+            .to_vec();
+        let logp = self.log_probs(&out, &s.actions);
+        let ratio: Vec<f64> = logp
+            .iter()
+            .zip(&s.logp_old)
+            .map(|(&l, &o)| (l - o as f64).exp())
+            .collect();
+        let mut grads = Vec::with_capacity(d);
+        for i in 0..d {
+            // Objective i alone: ω = e_i in the LSW surrogate.
+            let mut one_hot = vec![0.0f32; rows * d];
+            (0..rows).for_each(|t| one_hot[t * d + i] = 1.0);
+            let sur = late_stage_weighting(&ratio, &s.adv, &one_hot, d, cfg.clip, true);
+            let mut d_out = vec![0.0f32; rows * k];
+            let mut d_log_std = vec![0.0f32; self.actor.log_std.len()];
+            for t in 0..rows {
+                let scale = sur.d_ratio[t] * ratio[t];
+                let (o, g) = (&out[t * k..(t + 1) * k], &mut d_out[t * k..(t + 1) * k]);
+                match self.actor.head {
+                    Head::Gaussian { dim } => gaussian::log_prob_grad(
+                        &s.actions[t * dim..(t + 1) * dim],
+                        o,
+                        &self.actor.log_std,
+                        scale,
+                        g,
+                        &mut d_log_std,
+                    ),
+                    Head::Categorical { n } => {
+                        let mut lp = vec![0.0; n];
+                        categorical::log_softmax(o, &mut lp);
+                        categorical::log_prob_grad(&lp, s.actions[t] as usize, scale, g);
+                    }
+                }
+            }
+            let mut g = vec![0.0; self.actor.mlp.params().len()];
+            self.actor.mlp.backward(&mut s.actor_cache, &d_out, &mut g);
+            g.extend_from_slice(&d_log_std);
+            grads.push(g);
+        }
+        conflict_prevalence(&grads)
+    }
+}
+
+/// Dispatches to the configured scalarisation.
+fn surrogate(cfg: &Config, ratio: &[f64], adv: &[f32], omega: &[f32], d: usize) -> Surrogate {
+    match cfg.scalarization {
+        Scalarization::Es => early_scalarization(ratio, adv, omega, d, cfg.clip, cfg.norm_adv),
+        Scalarization::Mvs => mid_vectorial_scalarization(ratio, adv, omega, d, cfg.clip),
+        Scalarization::Lsw => late_stage_weighting(ratio, adv, omega, d, cfg.clip, cfg.norm_adv),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::algo::config::Preset;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// A minibatch whose old policy differs from the current one, so ratios
+    /// spread on both sides of the clip range.
+    fn batch(actor: &Actor, rows: usize, d: usize, rng: &mut ChaCha8Rng) -> Scratch {
+        let width = actor.mlp.input_dim();
+        let mut s = Scratch::default();
+        for _ in 0..rows {
+            let mut w: Vec<f32> = (0..d).map(|_| rng.random::<f32>() + 0.05).collect();
+            let sum: f32 = w.iter().sum();
+            w.iter_mut().for_each(|x| *x /= sum);
+            s.x.extend((0..width - d).map(|_| rng.random::<f32>() * 2.0 - 1.0));
+            s.x.extend_from_slice(&w);
+            s.omega.extend_from_slice(&w);
+            s.adv
+                .extend((0..d).map(|_| rng.random::<f32>() * 2.0 - 1.0));
+        }
+        let out = actor.mlp.forward(&s.x, rows, &mut s.actor_cache).to_vec();
+        s.actions = vec![0.0; rows * actor.action_width()];
+        let mut logp = vec![0.0; rows];
+        actor.sample(&out, rng, &mut s.actions, &mut logp);
+        s.logp_old = logp
+            .iter()
+            .map(|l| l + (rng.random::<f32>() - 0.5) * 1.0)
+            .collect();
+        s
+    }
+
+    fn check_gradients(head: Head, scalarization: Scalarization, div_lambda: f64) {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let d = 3;
+        let actor = Actor::new(2 + d, &[6], head.clone(), -0.3, &mut rng).unwrap();
+        let critic = Critic::new(2 + d, &[4], d, &mut rng).unwrap();
+        let mut learner = Learner::new(actor, critic, 1e-3);
+        // A larger output gain than the 0.01 init, so the policy depends on ω.
+        let (w_at, b_at) = learner.actor.mlp.layer_offsets(1);
+        learner.actor.mlp.params_mut()[w_at..b_at]
+            .iter_mut()
+            .for_each(|p| *p *= 80.0);
+        let mut cfg = Config::preset(Preset::Paper);
+        cfg.scalarization = scalarization;
+        cfg.entropy_coef = 0.01;
+        cfg.div_lambda = div_lambda;
+        cfg.div_std_floor = 1e-3; // below σ: the floor is inactive
+        let mut s = batch(&learner.actor, 16, d, &mut rng);
+        let loss_at = |l: &Learner, s: &mut Scratch| {
+            l.actor_gradients(s, d, &cfg, &mut ChaCha8Rng::seed_from_u64(5))
+                .loss
+        };
+        let g = learner.actor_gradients(&mut s, d, &cfg, &mut ChaCha8Rng::seed_from_u64(5));
+        let cf = g.step.clip_fraction;
+        assert!(
+            cf > 0.0 && cf < 1.0,
+            "both branches exercised: clip fraction {cf}"
+        );
+        let h = 2e-3f32;
+        let n = learner.actor.mlp.params().len();
+        for i in (0..n).step_by(3) {
+            let p0 = learner.actor.mlp.params()[i];
+            learner.actor.mlp.params_mut()[i] = p0 + h;
+            let up = loss_at(&learner, &mut s);
+            learner.actor.mlp.params_mut()[i] = p0 - h;
+            let dn = loss_at(&learner, &mut s);
+            learner.actor.mlp.params_mut()[i] = p0;
+            let num = (up - dn) / (2.0 * h as f64);
+            let ana = g.params[i] as f64;
+            assert!(
+                (num - ana).abs() <= 2e-3 + 3e-2 * ana.abs(),
+                "{head:?} {scalarization:?} λ={div_lambda} param {i}: analytic {ana} vs numeric {num}"
+            );
+        }
+        // The log-std gets no gradient from the diversity term (stop-gradient), so
+        // it is checked against the loss without it.
+        if div_lambda == 0.0 {
+            for j in 0..learner.actor.log_std.len() {
+                let l0 = learner.actor.log_std[j];
+                learner.actor.log_std[j] = l0 + h;
+                let up = loss_at(&learner, &mut s);
+                learner.actor.log_std[j] = l0 - h;
+                let dn = loss_at(&learner, &mut s);
+                learner.actor.log_std[j] = l0;
+                let num = (up - dn) / (2.0 * h as f64);
+                assert!(
+                    (num - g.log_std[j] as f64).abs() <= 2e-3 + 3e-2 * num.abs(),
+                    "log_std {j}: {} vs {num}",
+                    g.log_std[j]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn actor_gradients_match_finite_differences() {
+        for head in [Head::Gaussian { dim: 2 }, Head::Categorical { n: 4 }] {
+            for sc in [Scalarization::Es, Scalarization::Mvs, Scalarization::Lsw] {
+                check_gradients(head.clone(), sc, 0.0);
+            }
+            check_gradients(head, Scalarization::Lsw, 0.5);
+        }
+    }
+
+    #[test]
+    fn critic_step_reduces_its_loss_on_a_fixed_batch() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let d = 2;
+        let actor = Actor::new(3 + d, &[8], Head::Gaussian { dim: 1 }, 0.0, &mut rng).unwrap();
+        let critic = Critic::new(3 + d, &[16], d, &mut rng).unwrap();
+        let mut learner = Learner::new(actor, critic, 1e-2);
+        let cfg = Config::preset(Preset::Paper);
+        let mut s = batch(&learner.actor, 32, d, &mut rng);
+        // Targets: a smooth function of the inputs, different per objective.
+        s.ret =
+            s.x.chunks_exact(3 + d)
+                .flat_map(|x| [x[0] + x[3], x[1] * x[4]])
+                .collect();
+        let first = learner.critic_step(&mut s, d, &cfg).0;
+        let mut last = first;
+        for _ in 0..300 {
+            last = learner.critic_step(&mut s, d, &cfg).0;
+        }
+        assert!(last < 0.1 * first, "critic loss {first} → {last}");
+    }
+}

@@ -1,0 +1,201 @@
+//! `d3po-train train`: a D3PO run with a run directory.
+//!
+//! Hyper-parameters: `--preset` gives the starting values, `--config FILE.toml`
+//! overrides any of them (same keys as `config.json`), and `--set KEY=VALUE`
+//! (repeatable) overrides again. Unknown keys and bad values are errors.
+//!
+//! The run directory gets `config.json` (resolved, with the seed and env),
+//! `metrics.jsonl` (one line per update), `model.d3po` (final), `best.d3po`
+//! (best evaluation HV), `eval.json` and `front.csv` (final evaluation).
+
+use anyhow::{Context, bail};
+use clap::Args;
+use d3po_train::algo::trainer::{RunSpec, Trainer};
+use d3po_train::algo::{Config, Preset};
+use d3po_train::env::EnvOptions;
+use d3po_train::eval::policy_eval::{EvalReport, Protocol};
+use serde_json::Value;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `train`.
+#[derive(Args)]
+pub struct TrainArgs {
+    /// Environment id (see `env list`).
+    #[arg(long)]
+    env: String,
+    /// Total environment steps (rounded up to whole rollouts).
+    #[arg(long)]
+    steps: u64,
+    /// Seed of everything random in the run.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Run directory (default: runs/ENV-sSEED).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Starting hyper-parameters: the paper's App. J, or the authors' code.
+    #[arg(long, value_enum, default_value_t = Preset::Paper)]
+    preset: Preset,
+    /// TOML file overriding preset values (keys as in config.json).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Override one hyper-parameter, e.g. `--set scalarization=es --set div_lambda=0`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    overrides: Vec<String>,
+    /// Environment option KEY=VALUE (repeatable), as in `env rollout`.
+    #[arg(long = "option", value_name = "KEY=VALUE")]
+    options: Vec<String>,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Preset → TOML file → `--set` overrides → validated [`Config`].
+pub fn resolve_config(
+    preset: Preset,
+    file: Option<&Path>,
+    overrides: &[String],
+) -> anyhow::Result<Config> {
+    let mut value = serde_json::to_value(Config::preset(preset))?;
+    let Value::Object(map) = &mut value else {
+        bail!("config is not an object")
+    };
+    if let Some(path) = file {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let table: toml::Table =
+            toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+        for (k, v) in table {
+            map.insert(k, serde_json::to_value(v)?);
+        }
+    }
+    for o in overrides {
+        let Some((k, v)) = o.split_once('=') else {
+            bail!("--set {o}: expected KEY=VALUE")
+        };
+        // A JSON literal (number, bool, list) if it parses, else a string (enum names).
+        let parsed = serde_json::from_str(v).unwrap_or_else(|_| Value::String(v.to_string()));
+        map.insert(k.trim().to_string(), parsed);
+    }
+    let cfg: Config = serde_json::from_value(value).context("hyper-parameters")?;
+    cfg.validate()?;
+    Ok(cfg)
+}
+
+/// Runs `train`.
+pub fn run(args: TrainArgs) -> anyhow::Result<()> {
+    let cfg = resolve_config(args.preset, args.config.as_deref(), &args.overrides)?;
+    let options = EnvOptions::parse(&args.options)?;
+    let out = args
+        .out
+        .unwrap_or_else(|| PathBuf::from(format!("runs/{}-s{}", args.env, args.seed)));
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let run = RunSpec {
+        env_id: args.env.clone(),
+        env_options: options,
+        total_steps: args.steps,
+        seed: args.seed,
+    };
+    let mut trainer = Trainer::new(cfg.clone(), run)?;
+    let resolved = serde_json::json!({ "env": args.env, "options": args.options, "seed": args.seed, "steps": args.steps, "config": cfg });
+    std::fs::write(
+        out.join("config.json"),
+        serde_json::to_string_pretty(&resolved)?,
+    )?;
+    let mut log = std::io::BufWriter::new(std::fs::File::create(out.join("metrics.jsonl"))?);
+    let protocol = Protocol::paper(args.seed.wrapping_add(1_000_003));
+    let (mut best_hv, mut next_eval) = (f64::NEG_INFINITY, cfg.eval_every);
+    let mut last_print = Instant::now();
+    if !args.quiet {
+        eprintln!(
+            "training {} for {} steps (seed {}, {:?} preset, {:?}, batch {}), run dir {}",
+            args.env,
+            args.steps,
+            args.seed,
+            cfg.preset,
+            cfg.scalarization,
+            cfg.batch_size(),
+            out.display()
+        );
+    }
+    while trainer.steps < args.steps {
+        let mut line = trainer.iterate()?;
+        if cfg.eval_every > 0 && trainer.steps >= next_eval && trainer.steps < args.steps {
+            next_eval += cfg.eval_every;
+            let report = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
+            line.eval_hv = Some(report.metrics.hv.value);
+            line.eval_eu = Some(report.metrics.eu);
+            if report.metrics.hv.value > best_hv {
+                best_hv = report.metrics.hv.value;
+                std::fs::write(out.join("best.d3po"), trainer.export()?)?;
+            }
+        }
+        serde_json::to_writer(&mut log, &line)?;
+        writeln!(log)?;
+        if !args.quiet && (last_print.elapsed().as_secs_f64() >= 1.0 || trainer.steps >= args.steps)
+        {
+            last_print = Instant::now();
+            let ret = line
+                .episode_return
+                .as_ref()
+                .map_or("-".into(), |r| format!("{r:.3?}"));
+            eprintln!(
+                "{:>6.1}% {:>10} steps {:>9.0} steps/s  return {ret}  kl {:.4} clip {:.2} cancel {:.2} conflict {:.2} std {:.3}{}",
+                100.0 * trainer.steps as f64 / args.steps as f64,
+                trainer.steps,
+                line.steps_per_second,
+                line.stats.approx_kl,
+                line.stats.clip_fraction,
+                line.stats.advantage_cancellation,
+                line.stats.gradient_conflict,
+                line.stats.mean_std,
+                line.eval_hv
+                    .map_or(String::new(), |hv| format!("  eval HV {hv:.4}")),
+            );
+        }
+    }
+    log.flush()?;
+    let model = trainer.export()?;
+    std::fs::write(out.join("model.d3po"), &model)?;
+    let report = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
+    if report.metrics.hv.value > best_hv {
+        std::fs::write(out.join("best.d3po"), &model)?;
+    }
+    write_report(&out, &report)?;
+    let m = &report.metrics;
+    let seconds = trainer.elapsed_seconds().max(1e-9);
+    let (rollout_s, update_s) = trainer.split_seconds();
+    eprintln!(
+        "done: {} steps in {:.1} s ({:.0} steps/s; rollout {:.1} s, update {:.1} s). final HV {:.6} ({}), EU {:.6}, SP {:.6}, {} front points → {}",
+        trainer.steps,
+        seconds,
+        trainer.steps as f64 / seconds,
+        rollout_s,
+        update_s,
+        m.hv.value,
+        if m.hv.is_exact() {
+            "exact"
+        } else {
+            "Monte-Carlo"
+        },
+        m.eu,
+        m.sparsity_morl_baselines,
+        m.cardinality,
+        out.display()
+    );
+    Ok(())
+}
+
+/// `eval.json` (the full report) and `front.csv` (one point per line, objective names as header).
+fn write_report(out: &Path, report: &EvalReport) -> anyhow::Result<()> {
+    std::fs::write(out.join("eval.json"), serde_json::to_string_pretty(report)?)?;
+    let mut csv = String::new();
+    for p in &report.front {
+        let row: Vec<String> = p.iter().map(|v| format!("{v}")).collect();
+        csv.push_str(&row.join(","));
+        csv.push('\n');
+    }
+    std::fs::write(out.join("front.csv"), csv)?;
+    Ok(())
+}
