@@ -147,7 +147,7 @@ impl Cart {
         let (vx, vy) = (self.speed * rad.cos(), self.speed * rad.sin());
         let [x, y] = self.pos;
         // Against a side wall while moving along it: turn towards the wall's direction.
-        if y != 0.0 && y != 1.0 && (vy > EPS_SPEED || vy < -EPS_SPEED) {
+        if y != 0.0 && y != 1.0 && !(-EPS_SPEED..=EPS_SPEED).contains(&vy) {
             if x == 1.0 && vx > 0.0 {
                 self.angle += ROTATION.copysign(vy);
             }
@@ -155,7 +155,7 @@ impl Cart {
                 self.angle -= ROTATION.copysign(vy);
             }
         }
-        if x != 0.0 && x != 1.0 && (vx > EPS_SPEED || vx < -EPS_SPEED) {
+        if x != 0.0 && x != 1.0 && !(-EPS_SPEED..=EPS_SPEED).contains(&vx) {
             if y == 1.0 && vy > 0.0 {
                 self.angle -= ROTATION.copysign(vx);
             }
@@ -186,7 +186,11 @@ impl Minecart {
     /// registered 4) and skip mode (`incremental`: repeat the action
     /// sub-step by sub-step, the registered default; otherwise apply it
     /// once, `frame_skip` times as strong).
-    pub fn new(deterministic: bool, frame_skip: usize, incremental: bool) -> Result<Self, EnvError> {
+    pub fn new(
+        deterministic: bool,
+        frame_skip: usize,
+        incremental: bool,
+    ) -> Result<Self, EnvError> {
         let id = if deterministic {
             "minecart-deterministic-v0"
         } else {
@@ -266,9 +270,8 @@ impl Minecart {
         if self.cart.speed >= EPS_SPEED {
             return;
         }
-        let distance = |m: &MineConfig| {
-            magnitude([self.cart.pos[0] - m.pos[0], self.cart.pos[1] - m.pos[1]])
-        };
+        let distance =
+            |m: &MineConfig| magnitude([self.cart.pos[0] - m.pos[0], self.cart.pos[1] - m.pos[1]]);
         // The first of equally near mines, like Python's `min`.
         let mut nearest = &self.mines[0];
         for m in &self.mines[1..] {

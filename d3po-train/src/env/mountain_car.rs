@@ -33,6 +33,21 @@ const GRAVITY: f64 = 0.0025;
 const RESET_LOW: f64 = -0.6;
 const RESET_HIGH: f64 = -0.4;
 
+/// Reset bounds must be a finite interval on the track.
+fn check_bounds(low: f64, high: f64) -> Result<(), EnvError> {
+    let on_track = |x: f64| (MIN_POSITION..=MAX_POSITION).contains(&x);
+    if on_track(low) && on_track(high) && low <= high {
+        Ok(())
+    } else {
+        Err(EnvError::BadOption {
+            env: ID.to_string(),
+            message: format!(
+                "reset bounds [{low}, {high}]: need {MIN_POSITION} <= reset_low <= reset_high <= {MAX_POSITION}"
+            ),
+        })
+    }
+}
+
 /// The multi-objective mountain car.
 #[derive(Debug)]
 pub struct MoMountainCar {
@@ -40,6 +55,9 @@ pub struct MoMountainCar {
     rng: ChaCha8Rng,
     position: f64,
     velocity: f64,
+    /// Range of the reset position (Gymnasium's `reset(options={"low", "high"})`).
+    reset_low: f64,
+    reset_high: f64,
     active: bool,
 }
 
@@ -75,20 +93,33 @@ impl MoMountainCar {
             rng: seeding::unseeded(),
             position: 0.0,
             velocity: 0.0,
+            reset_low: RESET_LOW,
+            reset_high: RESET_HIGH,
             active: false,
         }
     }
 
-    /// Builds from `key=value` options (none are known).
-    pub fn from_options(options: EnvOptions) -> Result<Self, EnvError> {
-        options.finish(ID, &[])?;
-        Ok(Self::new())
+    /// Builds from `key=value` options `reset_low` and `reset_high`: the
+    /// range of the reset position (default `[−0.6, −0.4)`), what Gymnasium
+    /// takes as `reset(options={"low": …, "high": …})`. They must lie in the
+    /// track `[−1.2, 0.6]` with `low ≤ high`; `low = high` starts every
+    /// episode at exactly that position (how reference trajectories are
+    /// replayed, also from the CLI).
+    pub fn from_options(mut options: EnvOptions) -> Result<Self, EnvError> {
+        let low = options.take_f64(ID, "reset_low", RESET_LOW)?;
+        let high = options.take_f64(ID, "reset_high", RESET_HIGH)?;
+        options.finish(ID, &["reset_low", "reset_high"])?;
+        check_bounds(low, high)?;
+        let mut env = Self::new();
+        env.reset_low = low;
+        env.reset_high = high;
+        Ok(env)
     }
 
     /// Like `reset`, with the position drawn uniformly in `[low, high)`
-    /// instead of `[−0.6, −0.4)` — Gymnasium's `reset(options={"low", "high"})`.
-    /// `low == high` starts at exactly that position (used by tests to
-    /// replay reference trajectories).
+    /// instead of the configured range — Gymnasium's
+    /// `reset(options={"low", "high"})`. `low == high` starts at exactly
+    /// that position.
     pub fn reset_with_bounds(
         &mut self,
         seed: Option<u64>,
@@ -97,12 +128,7 @@ impl MoMountainCar {
         obs: &mut [f64],
     ) -> Result<(), EnvError> {
         check_len(ID, "observation buffer", obs.len(), 2)?;
-        if !(low.is_finite() && high.is_finite() && low <= high) {
-            return Err(EnvError::BadOption {
-                env: ID.to_string(),
-                message: format!("reset bounds [{low}, {high}] are not a finite interval"),
-            });
-        }
+        check_bounds(low, high)?;
         seeding::reseed(&mut self.rng, seed);
         // NumPy's uniform(low, high) is low + (high − low)·U[0, 1).
         self.position = low + (high - low) * self.rng.random::<f64>();
@@ -120,7 +146,7 @@ impl MoEnv for MoMountainCar {
     }
 
     fn reset(&mut self, seed: Option<u64>, obs: &mut [f64]) -> Result<(), EnvError> {
-        self.reset_with_bounds(seed, RESET_LOW, RESET_HIGH, obs)
+        self.reset_with_bounds(seed, self.reset_low, self.reset_high, obs)
     }
 
     fn step(
@@ -130,7 +156,9 @@ impl MoEnv for MoMountainCar {
         reward: &mut [f64],
     ) -> Result<StepInfo, EnvError> {
         if !self.active {
-            return Err(EnvError::NeedsReset { env: ID.to_string() });
+            return Err(EnvError::NeedsReset {
+                env: ID.to_string(),
+            });
         }
         let a = discrete_index(ID, action, 3)?;
         check_len(ID, "observation buffer", obs.len(), 2)?;
