@@ -230,7 +230,10 @@ mod tests {
     use super::*;
 
     fn close(a: &Matrix, b: &Matrix, tol: f64) -> bool {
-        a.data.iter().zip(&b.data).all(|(x, y)| (x - y).abs() <= tol)
+        a.data
+            .iter()
+            .zip(&b.data)
+            .all(|(x, y)| (x - y).abs() <= tol)
     }
 
     #[test]

@@ -106,7 +106,9 @@ impl Prepared {
         })?;
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         if !finite(&a_d.data) || !finite(&b_d.data) {
-            return Err(EnvError::Other(format!("{ENV_ID}: non-finite model matrices")));
+            return Err(EnvError::Other(format!(
+                "{ENV_ID}: non-finite model matrices"
+            )));
         }
         // GHI normalised as the reference does: (g/(|TZ|/60)) / (max/(|TZ|/60)).
         let tz_scale = data.timezone_hours.abs() / 60.0;

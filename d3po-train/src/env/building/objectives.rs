@@ -106,7 +106,10 @@ mod tests {
         let mut history = RampHistory::default();
         let mut out = [0.0; 9];
         rewards(&temps, 20.0, &action, &history, &mut out);
-        assert_eq!(&out[..6], &[8.55, 6.3, 6.75, 8.775, 6.65, 7.0].map(|x: f64| x as f32 as f64));
+        assert_eq!(
+            &out[..6],
+            &[8.55, 6.3, 6.75, 8.775, 6.65, 7.0].map(|x: f64| x as f32 as f64)
+        );
         assert_eq!(&out[6..], &[0.0; 3], "no ramp before two actions exist");
 
         history.push(&action); // a_{t-2}: norms 4.5, 7, 0

@@ -36,7 +36,10 @@ fn discrete_matrices_are_finite_and_stable() {
         lambda = norm / v.iter().map(|x| x * x).sum::<f64>().sqrt();
         v = w.iter().map(|x| x / norm).collect();
     }
-    assert!(lambda > 0.1 && lambda < 0.99, "spectral radius estimate {lambda}");
+    assert!(
+        lambda > 0.1 && lambda < 0.99,
+        "spectral radius estimate {lambda}"
+    );
     // And ‖A_d^k‖ decays geometrically at about that rate.
     let mut p = a.clone();
     for _ in 0..6 {
@@ -68,16 +71,21 @@ fn constant_inputs_converge_to_the_continuous_fixed_point() {
     for _ in 0..400 {
         let mut next = [0.0; N_ZONES];
         for (i, n) in next.iter_mut().enumerate() {
-            *n = (0..N_ZONES).map(|j| a_d[i * N_ZONES + j] * x[j]).sum::<f64>()
+            *n = (0..N_ZONES)
+                .map(|j| a_d[i * N_ZONES + j] * x[j])
+                .sum::<f64>()
                 + (0..N_INPUTS)
                     .map(|j| b_d[i * N_INPUTS + j] * u.get(j, 0))
                     .sum::<f64>();
         }
         x = next;
     }
-    for i in 0..N_ZONES {
+    for (i, got) in x.iter().enumerate() {
         let want = fixed.get(i, 0);
-        assert!((x[i] - want).abs() < 1e-9 * want.abs().max(1.0), "zone {i}: {} vs {want}", x[i]);
+        assert!(
+            (got - want).abs() < 1e-9 * want.abs().max(1.0),
+            "zone {i}: {got} vs {want}"
+        );
     }
 }
 
@@ -115,16 +123,29 @@ fn zero_action_trajectory_matches_independent_ode_integration() {
                 x[i] += dt * dx[i];
             }
         }
-        e.step(Action::Continuous(&zero), &mut obs, &mut reward).unwrap();
+        e.step(Action::Continuous(&zero), &mut obs, &mut reward)
+            .unwrap();
         for i in 0..N_ZONES {
-            assert!((0.0..40.0).contains(&x[i]), "hour {t} zone {i} left [0, 40]: {}", x[i]);
+            assert!(
+                (0.0..40.0).contains(&x[i]),
+                "hour {t} zone {i} left [0, 40]: {}",
+                x[i]
+            );
             // Euler's global error at this step size is ~1e-4 °C for the
             // fastest (small data-centre) zones.
-            assert!((obs[i] * 40.0 - x[i]).abs() < 2e-3, "hour {t} zone {i}: env {} ode {}", obs[i] * 40.0, x[i]);
+            assert!(
+                (obs[i] * 40.0 - x[i]).abs() < 2e-3,
+                "hour {t} zone {i}: env {} ode {}",
+                obs[i] * 40.0,
+                x[i]
+            );
         }
         // The observation shows the weather the step used.
         assert_eq!(obs[N_ZONES], (data.temp_air[h] + 40.0) / 80.0);
-        assert_eq!(obs[N_ZONES + 2], (data.ground_temp_monthly[h % 12] + 40.0) / 80.0);
+        assert_eq!(
+            obs[N_ZONES + 2],
+            (data.ground_temp_monthly[h % 12] + 40.0) / 80.0
+        );
         assert_eq!(obs[N_ZONES + 4], data.carbon_hourly[h % 24]);
         assert_eq!(obs[N_ZONES + 5], data.price_hourly[h % 24]);
         // Zero action: full energy reward, and ramp 0 then n_k.
@@ -157,8 +178,12 @@ fn clipped_temperatures_feed_back_and_comfort_sees_unclipped() {
         u[SOLAR_INPUT] = m.ghi[h];
         let mut out = [0.0; N_ZONES];
         for (i, o) in out.iter_mut().enumerate() {
-            *o = (0..N_ZONES).map(|j| a_d[i * N_ZONES + j] * x[j]).sum::<f64>()
-                + (0..N_INPUTS).map(|j| b_d[i * N_INPUTS + j] * u[j]).sum::<f64>();
+            *o = (0..N_ZONES)
+                .map(|j| a_d[i * N_ZONES + j] * x[j])
+                .sum::<f64>()
+                + (0..N_INPUTS)
+                    .map(|j| b_d[i * N_INPUTS + j] * u[j])
+                    .sum::<f64>();
         }
         out
     };
@@ -168,7 +193,8 @@ fn clipped_temperatures_feed_back_and_comfort_sees_unclipped() {
     for t in 0..12 {
         let from_state = update(&e, &e.temps, start + t);
         let from_truth = update(&e, &unclipped, start + t);
-        e.step(Action::Continuous(&cold), &mut obs, &mut reward).unwrap();
+        e.step(Action::Continuous(&cold), &mut obs, &mut reward)
+            .unwrap();
         for i in 0..N_ZONES {
             assert!((obs[i] - from_state[i].clamp(0.0, 40.0) / 40.0).abs() < 1e-12);
         }
@@ -177,13 +203,20 @@ fn clipped_temperatures_feed_back_and_comfort_sees_unclipped() {
         if from_state.iter().any(|&x| x < 0.0) {
             saw_negative = true;
         }
-        if from_state.iter().zip(&from_truth).any(|(a, b)| (a - b).abs() > 0.1) {
+        if from_state
+            .iter()
+            .zip(&from_truth)
+            .any(|(a, b)| (a - b).abs() > 0.1)
+        {
             saw_feedback = true;
         }
         unclipped = from_truth;
         assert!(e.temps.iter().all(|&x| (0.0..=40.0).contains(&x)));
     }
-    assert!(saw_negative, "full cooling should push some zone below 0 °C");
+    assert!(
+        saw_negative,
+        "full cooling should push some zone below 0 °C"
+    );
     assert!(saw_feedback, "clipping should change later temperatures");
 }
 

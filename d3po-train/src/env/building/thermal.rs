@@ -4,10 +4,13 @@
 //! SustainGym's BEAR). Floating-point operations follow the reference's
 //! order where it is cheap to do so, so the matrices agree to ~1e-15.
 //!
-//! Continuous model: `C_i dT_i/dt = Σ_j K_ij (T_j − T_i) + K_i,out (T_out − T_i)
-//! + K_i,ground (T_ground − T_i) + P_max a_i + w_i·SHGC·ghi`, written as
-//! `dT/dt = A T + B u` with `u = [occupancy power, T_ground, T_out,
-//! a_0..a_{n−1}, ghi]`.
+//! Continuous model, written as `dT/dt = A T + B u` with
+//! `u = [occupancy power, T_ground, T_out, a_0..a_{n−1}, ghi]`:
+//!
+//! ```text
+//! C_i dT_i/dt = Σ_j K_ij (T_j − T_i) + K_i,out (T_out − T_i)
+//!             + K_i,ground (T_ground − T_i) + P_max a_i + w_i·SHGC·ghi
+//! ```
 
 use std::cmp::Ordering;
 
@@ -67,7 +70,8 @@ fn plan(z: &Zone) -> (Corner, Corner) {
 /// Same-layer adjacency test (`checkconnect`): a corner of room 1 lies in
 /// room 2, bounds inclusive.
 fn touches_in_layer(r1: (Corner, Corner), r2: (Corner, Corner)) -> bool {
-    let inside = |p: Corner| p[0] >= r2.0[0] && p[0] <= r2.1[0] && p[1] >= r2.0[1] && p[1] <= r2.1[1];
+    let inside =
+        |p: Corner| p[0] >= r2.0[0] && p[0] <= r2.1[0] && p[1] >= r2.0[1] && p[1] <= r2.1[1];
     inside(r1.0) || inside(r1.1)
 }
 
@@ -156,8 +160,8 @@ pub(crate) fn rc_model(data: &BuildingData) -> RcModel {
             }
             // Walls within the layer. Quirk kept: the "wall length" is the
             // diagonal of the plans' overlap box, not the shared edge.
-            for j in i + 1..layer.end {
-                let (r1, r2) = (plan(z), plan(&zones[j]));
+            for (j, other) in zones.iter().enumerate().take(layer.end).skip(i + 1) {
+                let (r1, r2) = (plan(z), plan(other));
                 if touches_in_layer(r2, r1) || touches_in_layer(r1, r2) {
                     let dy = overlap(r1, r2, 1);
                     let dx = overlap(r1, r2, 0);
@@ -307,7 +311,9 @@ mod tests {
         let m = model();
         let n = m.n();
         let (a_d, b_d) = discretise(&m, TIME_STEP).unwrap();
-        let x0: Vec<f64> = (0..n).map(|i| 12.0 + (i as f64 * 0.7).sin() * 6.0).collect();
+        let x0: Vec<f64> = (0..n)
+            .map(|i| 12.0 + (i as f64 * 0.7).sin() * 6.0)
+            .collect();
         let mut u = vec![0.0; n + 4];
         u[INPUT_GROUND] = 18.3;
         u[INPUT_OUTDOOR] = 9.0;
@@ -338,10 +344,10 @@ mod tests {
                 x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
             }
         }
-        for i in 0..n {
+        for (i, rk4) in x.iter().enumerate() {
             let zoh = (0..n).map(|j| a_d.get(i, j) * x0[j]).sum::<f64>()
                 + (0..n + 4).map(|j| b_d.get(i, j) * u[j]).sum::<f64>();
-            assert!((zoh - x[i]).abs() < 1e-7, "zone {i}: zoh {zoh} rk4 {}", x[i]);
+            assert!((zoh - rk4).abs() < 1e-7, "zone {i}: zoh {zoh} rk4 {rk4}");
         }
     }
 }
