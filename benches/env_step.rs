@@ -62,21 +62,21 @@ fn bench_env_step(c: &mut Criterion) {
         let mut k = 0usize;
         group.bench_function(id, |b| {
             b.iter(|| {
-                    let action = match &actions {
-                        Actions::Discrete(a) => Action::Discrete(a[k % POOL]),
-                        Actions::Continuous { dim, values } => {
-                            let i = k % POOL;
-                            Action::Continuous(&values[i * dim..(i + 1) * dim])
-                        }
-                    };
-                    k += 1;
-                    match env.step(action, &mut obs, &mut reward) {
-                        Ok(info) if info.done() => {
-                            let _ = env.reset(None, &mut obs);
-                        }
-                        Ok(_) => {}
-                        Err(e) => panic!("{id}: step failed: {e}"),
+                let action = match &actions {
+                    Actions::Discrete(a) => Action::Discrete(a[k % POOL]),
+                    Actions::Continuous { dim, values } => {
+                        let i = k % POOL;
+                        Action::Continuous(&values[i * dim..(i + 1) * dim])
                     }
+                };
+                k += 1;
+                match env.step(action, &mut obs, &mut reward) {
+                    Ok(info) if info.done() => {
+                        let _ = env.reset(None, &mut obs);
+                    }
+                    Ok(_) => {}
+                    Err(e) => panic!("{id}: step failed: {e}"),
+                }
             })
         });
     }

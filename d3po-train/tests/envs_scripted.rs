@@ -149,7 +149,7 @@ fn fruit_tree_every_leaf_gives_its_fruit_after_six_steps() {
         ]
     );
     let mut env = make("fruit-tree-v0", EnvOptions::new()).unwrap();
-    for leaf in 0..64usize {
+    for (leaf, fruit) in fruits.iter().enumerate() {
         // The path to leaf i is its binary expansion, most significant bit first.
         let actions: Vec<usize> = (0..6).rev().map(|b| (leaf >> b) & 1).collect();
         let steps = run(env.as_mut(), None, &actions);
@@ -162,7 +162,7 @@ fn fruit_tree_every_leaf_gives_its_fruit_after_six_steps() {
             if t < 5 {
                 assert!(reward.iter().all(|&x| x == 0.0));
             } else {
-                let want: Vec<f64> = fruits[leaf].iter().map(|&x| x as f32 as f64).collect();
+                let want: Vec<f64> = fruit.iter().map(|&x| x as f32 as f64).collect();
                 assert_eq!(reward, &want, "leaf {leaf}");
             }
         }
@@ -284,7 +284,7 @@ fn mountain_car_time_penalty_and_action_penalties() {
         .with("reset_high", -0.5);
     let mut env = make("mo-mountaincar-v0", opts).unwrap();
     let steps = run(env.as_mut(), None, &[2]);
-    let v = 0.001 - 0.0025 * 0.070_737_201_667_702_91;
+    let v = 0.001 - 0.0025 * 0.070_737_201_667_703;
     assert!((steps[0].0[1] - v).abs() < 1e-10);
     assert!((steps[0].0[0] - (-0.5 + v)).abs() < 1e-7);
     // Reset bounds off the track, or reversed, are refused.

@@ -102,7 +102,9 @@ fn list() -> anyhow::Result<()> {
             Ok(env) => {
                 let s = env.spec();
                 let (obs, action) = space_text(s);
-                let limit = s.max_episode_steps.map_or("-".to_string(), |n| n.to_string());
+                let limit = s
+                    .max_episode_steps
+                    .map_or("-".to_string(), |n| n.to_string());
                 let _ = writeln!(
                     table,
                     "{id:<30} {obs:<9} {action:<13} {limit:<6} {:<6} {}",
@@ -261,7 +263,10 @@ fn rollout(args: &RolloutArgs) -> anyhow::Result<()> {
     for step in 0..args.steps {
         let drawn;
         let (action, source) = match &from_file {
-            Some(actions) => (&actions[step].1, format!("actions line {}", actions[step].0)),
+            Some(actions) => (
+                &actions[step].1,
+                format!("actions line {}", actions[step].0),
+            ),
             None => {
                 drawn = random_action(&mut sampler, &spec.action_space)?;
                 (&drawn, format!("step {step}"))
@@ -269,7 +274,7 @@ fn rollout(args: &RolloutArgs) -> anyhow::Result<()> {
         };
         let info = env
             .step(action.as_action(), &mut obs, &mut reward)
-            .with_context(|| format!("{source}"))?;
+            .with_context(|| source)?;
         row.clear();
         let _ = write!(row, "{step},{episode}");
         match action {
@@ -283,7 +288,13 @@ fn rollout(args: &RolloutArgs) -> anyhow::Result<()> {
         for x in reward.iter().chain(&obs) {
             let _ = write!(row, ",{x}");
         }
-        let _ = write!(row, ",{},{},{}", info.terminated, info.truncated, info.done());
+        let _ = write!(
+            row,
+            ",{},{},{}",
+            info.terminated,
+            info.truncated,
+            info.done()
+        );
         writeln!(out, "{row}")?;
         if info.done() {
             env.reset(None, &mut obs)?;

@@ -89,7 +89,10 @@ impl FruitTree {
     /// The discounted true Pareto front of this tree (see [`pareto_front`]).
     pub fn pareto_front(&self, gamma: f64) -> Vec<[f64; NUTRIENTS]> {
         let factor = gamma.powi(self.depth as i32 - 1);
-        self.leaves.iter().map(|row| row.map(|x| x * factor)).collect()
+        self.leaves
+            .iter()
+            .map(|row| row.map(|x| x * factor))
+            .collect()
     }
 }
 
@@ -115,7 +118,9 @@ impl MoEnv for FruitTree {
         reward: &mut [f64],
     ) -> Result<StepInfo, EnvError> {
         if !self.active {
-            return Err(EnvError::NeedsReset { env: ID.to_string() });
+            return Err(EnvError::NeedsReset {
+                env: ID.to_string(),
+            });
         }
         let a = discrete_index(ID, action, 2)?;
         check_len(ID, "observation buffer", obs.len(), 2)?;

@@ -3,6 +3,7 @@
 //! nutrients each. Data, not code: the values define the environment.
 
 /// Leaves of the depth-5 tree (32 fruits).
+#[rustfmt::skip]
 pub(super) const FRUITS_DEPTH_5: [[f64; 6]; 32] = [
     [3.67917966, 0.38835143, 8.09989551, 2.86026356, 3.24527031, 1.41124976],
     [7.49190652, 0.86177565, 0.26446419, 6.40116659, 1.13497678, 0.89198211],
@@ -39,6 +40,7 @@ pub(super) const FRUITS_DEPTH_5: [[f64; 6]; 32] = [
 ];
 
 /// Leaves of the depth-6 tree (64 fruits).
+#[rustfmt::skip]
 pub(super) const FRUITS_DEPTH_6: [[f64; 6]; 64] = [
     [0.26745039, 3.54435815, 4.39088762, 0.5898826, 7.7984232, 2.63110921],
     [0.46075946, 5.29084735, 7.92804145, 2.28448495, 1.01115855, 1.64300963],
@@ -107,6 +109,7 @@ pub(super) const FRUITS_DEPTH_6: [[f64; 6]; 64] = [
 ];
 
 /// Leaves of the depth-7 tree (128 fruits).
+#[rustfmt::skip]
 pub(super) const FRUITS_DEPTH_7: [[f64; 6]; 128] = [
     [9.49729374, 2.98910393, 0.19374418, 0.48817863, 0.75034508, 0.16672279],
     [1.74327056, 0.46482846, 7.55950543, 1.57177559, 5.29791865, 3.01004973],

@@ -75,8 +75,8 @@ fn drive_patterns(distance: f64, fs: usize, incremental: bool) -> Vec<Vec<usize>
         // Accelerate once more: distance of the sub-steps at growing speed.
         let speed = p.speed + ACCELERATION * f;
         let n = speed / ACCELERATION;
-        let movement = n * (n + 1.0) / 2.0 * ACCELERATION
-            - (n - f) * ((n - f) + 1.0) / 2.0 * ACCELERATION;
+        let movement =
+            n * (n + 1.0) / 2.0 * ACCELERATION - (n - f) * ((n - f) + 1.0) / 2.0 * ACCELERATION;
         let mut with_accel = p.actions.clone();
         with_accel.push(ACT_ACCEL);
         if p.dist - movement <= 0.0 {
@@ -131,7 +131,8 @@ pub fn pareto_front(
     let turn_around = 180 / (ROTATION as usize * fs);
     let mut returns: Vec<[f64; 3]> = Vec::new();
     for m in mines.iter().chain(std::iter::once(&virtual_mine)) {
-        let distance = (m.pos[0] * m.pos[0] + m.pos[1] * m.pos[1]).sqrt() - MINE_RADIUS - BASE_RADIUS / 2.0;
+        let distance =
+            (m.pos[0] * m.pos[0] + m.pos[1] * m.pos[1]).sqrt() - MINE_RADIUS - BASE_RADIUS / 2.0;
         // Signed angle from the mine's direction to the start heading (1, 1).
         let det = m.pos[0] * 1.0 - m.pos[1] * 1.0;
         let dot = m.pos[0] * 1.0 + m.pos[1] * 1.0;

@@ -95,7 +95,10 @@ fn unknown(id: &str) -> EnvError {
 
 /// Builds the environment `id` with its registered episode limit.
 pub fn make(id: &str, mut options: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
-    let entry = ENTRIES.iter().find(|e| e.id == id).ok_or_else(|| unknown(id))?;
+    let entry = ENTRIES
+        .iter()
+        .find(|e| e.id == id)
+        .ok_or_else(|| unknown(id))?;
     let limit = options.take(id, "max_episode_steps", |v| match v {
         "none" => Some(None),
         _ => v.parse::<usize>().ok().filter(|&n| n > 0).map(Some),
@@ -146,7 +149,10 @@ mod tests {
         .unwrap();
         assert_eq!(s.max_episode_steps, None);
         assert!(matches!(
-            make("mo-mountaincar-v0", EnvOptions::new().with("max_episode_steps", 0)),
+            make(
+                "mo-mountaincar-v0",
+                EnvOptions::new().with("max_episode_steps", 0)
+            ),
             Err(EnvError::BadOption { .. })
         ));
         assert!(matches!(

@@ -164,7 +164,9 @@ impl MoEnv for ResourceGathering {
         reward: &mut [f64],
     ) -> Result<StepInfo, EnvError> {
         if !self.active {
-            return Err(EnvError::NeedsReset { env: ID.to_string() });
+            return Err(EnvError::NeedsReset {
+                env: ID.to_string(),
+            });
         }
         let a = discrete_index(ID, action, 4)?;
         check_len(ID, "observation buffer", obs.len(), 4)?;

@@ -3,7 +3,12 @@
 //! independent reference the native environments are checked against.
 //! Trajectories are `(action, observation after the step, reward,
 //! terminated[, truncated])`. Regenerate with that script; do not edit.
-#![allow(dead_code, clippy::approx_constant, clippy::excessive_precision)]
+#![allow(
+    dead_code,
+    clippy::approx_constant,
+    clippy::excessive_precision,
+    clippy::type_complexity
+)]
 
 /// One recorded step of a reference environment made with `mo_gym.make`
 /// (so registered time limits apply).
