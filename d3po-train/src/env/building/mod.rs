@@ -7,10 +7,19 @@
 //!   normalised GHI, ground temperature, occupant power/1000, carbon
 //!   intensity, electricity price — each clipped to the reference's bounds
 //!   and min-max scaled.
-//! * Action (23, Box[-1, 1], clipped): HVAC power per zone as a fraction of
-//!   8 kW (negative cools).
+//! * Action (23, Box[-1, 1]): HVAC power per zone as a fraction of 8 kW
+//!   (negative cools). Components outside [-1, 1] (±∞ included) are clipped
+//!   before they reach the dynamics *and* the energy/ramp rewards; the
+//!   reference does not clip, so the two agree only for in-bound actions.
+//!   A wrong length, a NaN or a discrete action is a `BadAction` error and
+//!   leaves the episode untouched.
 //! * Reward (9): comfort, energy and ramping for each of three floors.
-//! * 480 hourly steps from a start hour drawn uniformly in 1..=200.
+//! * 480 hourly steps from a start hour drawn uniformly in 1..=200; the
+//!   last step reports terminated and truncated together, and stepping on
+//!   without a reset is a `NeedsReset` error (the reference would silently
+//!   run past its episode).
+//! * Stepping is allocation-free (fixed-size arrays; buffers preallocated
+//!   at construction).
 //!
 //! Options: `start_hour=H` (fixed start, 0..=264), `weather_noise=true|false`
 //! (the per-reset N(0, 0.02) noise on the carbon and price signals),
@@ -27,11 +36,13 @@ mod tests;
 
 use std::sync::{Arc, OnceLock};
 
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use super::{Action, ActionSpace, BoxSpace, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo};
+use super::{
+    Action, ActionSpace, BoxSpace, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo, seeding,
+};
 use objectives::{N_OBJECTIVES, OBJECTIVE_NAMES, RampHistory};
 use thermal::{INPUT_GROUND, INPUT_HVAC, INPUT_OCCUPANCY, INPUT_OUTDOOR, TIME_STEP};
 
@@ -188,16 +199,22 @@ impl Building9d {
     pub fn new(mut options: EnvOptions) -> Result<Self, EnvError> {
         let model = Prepared::shared()?;
         let max_start = model.hours() - EPISODE_STEPS;
-        let start_hour = match options.take(ENV_ID, "start_hour", |v| v.parse::<usize>().ok())? {
-            Some(h) if h > max_start => {
-                return Err(EnvError::BadOption {
-                    env: ENV_ID.to_string(),
-                    message: format!(
-                        "start_hour={h} is out of range: the embedded weather allows 0..={max_start}"
-                    ),
-                });
-            }
-            h => h,
+        let start_hour = match options.take(ENV_ID, "start_hour", |v| Some(v.to_string()))? {
+            None => None,
+            Some(text) => match text.parse::<usize>() {
+                Ok(h) if h <= max_start => Some(h),
+                _ => {
+                    return Err(EnvError::BadOption {
+                        env: ENV_ID.to_string(),
+                        message: format!(
+                            "start_hour={text}: expected a whole hour in 0..={max_start} \
+                             (the embedded weather has {} hours and an episode needs \
+                             {EPISODE_STEPS})",
+                            model.hours()
+                        ),
+                    });
+                }
+            },
         };
         let weather_noise = options.take_bool(ENV_ID, "weather_noise", true)?;
         let initial_temp = options.take_f64(ENV_ID, "initial_temp", TARGET_TEMP)?;
@@ -212,7 +229,7 @@ impl Building9d {
                 weather_noise,
                 initial_temp,
             },
-            rng: ChaCha8Rng::from_os_rng(),
+            rng: seeding::unseeded(),
             noise,
             temps: [0.0; N_ZONES],
             start: 0,
@@ -319,9 +336,7 @@ impl MoEnv for Building9d {
 
     fn reset(&mut self, seed: Option<u64>, obs: &mut [f64]) -> Result<(), EnvError> {
         self.check_buffer("observation buffer", obs.len(), OBS_DIM)?;
-        if let Some(seed) = seed {
-            self.rng = ChaCha8Rng::seed_from_u64(seed);
-        }
+        seeding::reseed(&mut self.rng, seed);
         self.start = match self.settings.start_hour {
             Some(h) => h,
             None => self.rng.random_range(START_HOURS),
