@@ -12,7 +12,9 @@
 //! Reward (float32) `[time, reverse, forward]` = `[0 if terminated else −1,
 //! −1 if a = 0, −1 if a = 2]`. Observation `[p, v]` rounded to float32,
 //! bounds `[−1.2, −0.07]..[0.6, 0.07]`. Registered with
-//! `max_episode_steps=200`.
+//! `max_episode_steps=200`. Options `reset_low` / `reset_high` set the
+//! reset range (Gymnasium's `reset(options={"low", "high"})`, given here at
+//! construction so that registry, vector env and CLI can use it).
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
