@@ -22,6 +22,9 @@ use d3po_train::env::building::{
 use d3po_train::env::{Action, EnvError, EnvOptions, MoEnv};
 
 const TRAJECTORY: &str = include_str!("data/building9d_reference.csv");
+/// Second episode: start hour 200 (the latest the reference draws), initial
+/// temperature 45 °C (above the state bound), random actions throughout.
+const HOT_START: &str = include_str!("data/building9d_reference_hot_start.csv");
 const MATRICES: &str = include_str!("data/building9d_reference_matrices.csv");
 const START_HOUR: usize = 137;
 const N_INPUTS: usize = N_ZONES + 4;
@@ -185,8 +188,8 @@ struct Row {
     truncated: bool,
 }
 
-fn trajectory() -> Vec<Row> {
-    let mut lines = records(TRAJECTORY);
+fn trajectory(text: &str) -> Vec<Row> {
+    let mut lines = records(text);
     let header = lines.next().expect("fixture has a header");
     assert_eq!(header.len(), 1 + N_ZONES + OBS_DIM + N_REWARDS + 2);
     assert_eq!(
@@ -242,11 +245,12 @@ fn f32_ulps(a: f64, b: f64) -> u32 {
     (key(a) - key(b)).unsigned_abs() as u32
 }
 
-#[test]
-fn recorded_reference_episode_replays() {
-    let rows = trajectory();
+/// Replays one recorded episode on `env` (options already set to the
+/// fixture's) and returns how many zone observations sat at a clip bound.
+fn replay(name: &str, text: &str, mut env: Building9d, start_hour: usize) -> usize {
+    eprintln!("--- {name}");
+    let rows = trajectory(text);
     assert_eq!(rows.len(), 1 + EPISODE_STEPS);
-    let mut env = fixed_start_env();
     let mut obs = [0.0; OBS_DIM];
     let mut reward = [0.0; N_REWARDS];
 
@@ -255,7 +259,7 @@ fn recorded_reference_episode_replays() {
     let reset = &rows[0];
     assert_eq!(reset.step, -1);
     env.reset(Some(0), &mut obs).expect("reset");
-    assert_eq!(env.start_hour(), START_HOUR);
+    assert_eq!(env.start_hour(), start_hour);
     assert_eq!(&obs[..], &reset.obs[..], "reset observation");
 
     let mut zone_dev = Deviation::default();
@@ -305,13 +309,39 @@ fn recorded_reference_episode_replays() {
         dev.report(name);
     }
     eprintln!("zone observations at a clip bound (0 or 1): {clipped}");
+    let last = rows.last().expect("rows");
+    assert!(last.terminated && last.truncated);
+    clipped
+}
+
+#[test]
+fn recorded_reference_episode_replays() {
+    let clipped = replay(
+        "start 137, scripted actions",
+        TRAJECTORY,
+        fixed_start_env(),
+        START_HOUR,
+    );
     // The fixture is only a test of the clipping quirks if it clips.
     assert!(
         clipped > 0,
         "the recorded episode should reach the [0, 40] °C clip"
     );
-    let last = rows.last().expect("rows");
-    assert!(last.terminated && last.truncated);
+}
+
+#[test]
+fn recorded_hot_start_episode_replays() {
+    let options = EnvOptions::new()
+        .with("start_hour", 200)
+        .with("weather_noise", false)
+        .with("initial_temp", 45.0);
+    let env = Building9d::new(options).expect("valid options");
+    replay(
+        "start 200, T_initial 45 °C, random actions",
+        HOT_START,
+        env,
+        200,
+    );
 }
 
 // ---------------------------------------------------------------- options
