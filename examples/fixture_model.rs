@@ -7,7 +7,8 @@
 use d3po::fixtures::{Shape, random_model};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let usage = "usage: fixture_model OUT OBS PREF HIDDEN[,HIDDEN…] ACTIONS [discrete|continuous] [SEED]";
+    let usage =
+        "usage: fixture_model OUT OBS PREF HIDDEN[,HIDDEN…] ACTIONS [discrete|continuous] [SEED]";
     let args: Vec<String> = std::env::args().skip(1).collect();
     if args.len() < 5 {
         return Err(usage.into());

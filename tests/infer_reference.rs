@@ -278,16 +278,16 @@ fn zero_copy_and_copying_loaders_agree() {
     assert_eq!(borrowed.params(), &params[..]);
     // Misaligned by one byte: zero-copy refuses, copying works.
     let mut shifted = vec![0u8; bytes.len() + 1];
-    let start = if (shifted.as_ptr() as usize + 1) % 4 == 0 {
+    // Offset 1 is misaligned unless the buffer sits at 3 mod 4; then offset 0 is.
+    let start = if (shifted.as_ptr() as usize + 1).is_multiple_of(4) {
         0
     } else {
         1
     };
     shifted[start..start + bytes.len()].copy_from_slice(&bytes);
     let slice = &shifted[start..start + bytes.len()];
-    if slice.as_ptr() as usize % 4 != 0 {
-        assert_eq!(Policy::from_bytes(slice).unwrap_err(), Error::Misaligned);
-    }
+    assert!(!(slice.as_ptr() as usize).is_multiple_of(4));
+    assert_eq!(Policy::from_bytes(slice).unwrap_err(), Error::Misaligned);
     let mut small = vec![0f32; params.len() - 1];
     assert_eq!(
         Policy::from_bytes_into(&bytes, &mut small).unwrap_err(),
