@@ -261,6 +261,20 @@ fn bad_input_is_a_clear_error() {
             dst,
             "--ref",
             "0,-25",
+            "--weight-set",
+            "dirichlet",
+            "--weights",
+            "100000000000",
+        ],
+        "more than the 10000000 allowed",
+    );
+    fails_with(
+        &[
+            "metrics",
+            "--front",
+            dst,
+            "--ref",
+            "0,-25",
             "--known-front",
             &p(&known_3d),
         ],

@@ -1,11 +1,11 @@
 //! Hypervolume against independent references: hand-computed values,
 //! brute-force inclusion–exclusion, and counting unit cells of a grid.
 
+use d3po_train::eval::MetricError;
 use d3po_train::eval::hypervolume::{
     ExactAlgorithm, HvMethod, HvOptions, HvStrategy, hypervolume, hypervolume_monte_carlo,
     hypervolume_with,
 };
-use d3po_train::eval::MetricError;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -22,8 +22,16 @@ fn inclusion_exclusion(points: &[Vec<f64>], r: &[f64]) -> f64 {
                 corner.iter_mut().zip(p).for_each(|(c, x)| *c = c.min(*x));
             }
         }
-        let vol: f64 = corner.iter().zip(r).map(|(c, ri)| (c - ri).max(0.0)).product();
-        let sign = if mask.count_ones() % 2 == 1 { 1.0 } else { -1.0 };
+        let vol: f64 = corner
+            .iter()
+            .zip(r)
+            .map(|(c, ri)| (c - ri).max(0.0))
+            .product();
+        let sign = if mask.count_ones() % 2 == 1 {
+            1.0
+        } else {
+            -1.0
+        };
         total += sign * vol;
     }
     total
@@ -41,7 +49,10 @@ fn grid_count(points: &[Vec<f64>], d: usize, side: usize) -> f64 {
             *x = (c % side) as f64 + 1.0;
             c /= side;
         }
-        if points.iter().any(|p| p.iter().zip(&corner).all(|(a, b)| a >= b)) {
+        if points
+            .iter()
+            .any(|p| p.iter().zip(&corner).all(|(a, b)| a >= b))
+        {
             count += 1;
         }
     }
@@ -49,7 +60,9 @@ fn grid_count(points: &[Vec<f64>], d: usize, side: usize) -> f64 {
 }
 
 fn random_front(rng: &mut ChaCha8Rng, n: usize, d: usize, lo: f64, hi: f64) -> Vec<Vec<f64>> {
-    (0..n).map(|_| (0..d).map(|_| rng.random_range(lo..hi)).collect()).collect()
+    (0..n)
+        .map(|_| (0..d).map(|_| rng.random_range(lo..hi)).collect())
+        .collect()
 }
 
 fn close(a: f64, b: f64) -> bool {
@@ -75,7 +88,12 @@ fn hand_computed_3d() {
     assert_eq!(hypervolume(&bars, &[0.0; 3]).unwrap(), 4.0);
     // A staircase: boxes 3×1×1, 2×2×1 … computed by slabs: z∈(0,1]: area of
     // {(3,1),(2,2),(1,3)} = 6; z∈(1,2]: {(1,1)} = 1 → 7.
-    let stair = [[3.0, 1.0, 1.0], [2.0, 2.0, 1.0], [1.0, 3.0, 1.0], [1.0, 1.0, 2.0]];
+    let stair = [
+        [3.0, 1.0, 1.0],
+        [2.0, 2.0, 1.0],
+        [1.0, 3.0, 1.0],
+        [1.0, 1.0, 2.0],
+    ];
     assert_eq!(hypervolume(&stair, &[0.0; 3]).unwrap(), 7.0);
 }
 
@@ -99,18 +117,30 @@ fn wrong_reference_length_and_nan_are_errors() {
     let front = [[1.0, 2.0], [2.0, 1.0]];
     assert!(matches!(
         hypervolume(&front, &[0.0, 0.0, 0.0]),
-        Err(MetricError::DimensionMismatch { expected: 3, found: 2, index: 0, .. })
+        Err(MetricError::DimensionMismatch {
+            expected: 3,
+            found: 2,
+            index: 0,
+            ..
+        })
     ));
     assert!(matches!(
         hypervolume(&[[1.0, f64::NAN]], &[0.0, 0.0]),
-        Err(MetricError::NonFinite { index: 0, coordinate: 1, .. })
+        Err(MetricError::NonFinite {
+            index: 0,
+            coordinate: 1,
+            ..
+        })
     ));
     assert!(matches!(
         hypervolume(&front, &[f64::NAN, 0.0]),
         Err(MetricError::NonFinite { .. })
     ));
     let none: [[f64; 0]; 0] = [];
-    assert!(matches!(hypervolume(&none, &[]), Err(MetricError::ZeroDimension { .. })));
+    assert!(matches!(
+        hypervolume(&none, &[]),
+        Err(MetricError::ZeroDimension { .. })
+    ));
 }
 
 #[test]
@@ -155,7 +185,10 @@ fn invariant_under_order_and_dominated_points() {
         let r = vec![0.0; d];
         let base = hypervolume(&front, &r).unwrap();
         front.shuffle(&mut rng);
-        assert!(close(hypervolume(&front, &r).unwrap(), base), "order, d={d}");
+        assert!(
+            close(hypervolume(&front, &r).unwrap(), base),
+            "order, d={d}"
+        );
         // Dominated copies (each coordinate shrunk) and exact duplicates.
         let extra: Vec<Vec<f64>> = front
             .iter()
@@ -165,7 +198,10 @@ fn invariant_under_order_and_dominated_points() {
         front.extend(extra);
         front.extend(front[..5].to_vec());
         front.shuffle(&mut rng);
-        assert!(close(hypervolume(&front, &r).unwrap(), base), "dominated, d={d}");
+        assert!(
+            close(hypervolume(&front, &r).unwrap(), base),
+            "dominated, d={d}"
+        );
     }
 }
 
@@ -180,10 +216,19 @@ fn threads_do_not_change_the_value() {
     let front = random_front(&mut rng, 60, 6, 1.0, 10.0);
     let r = vec![0.0; 6];
     let one = hypervolume(&front, &r).unwrap();
-    let opts = HvOptions { strategy: HvStrategy::Exact, threads: 2, ..HvOptions::default() };
+    let opts = HvOptions {
+        strategy: HvStrategy::Exact,
+        threads: 2,
+        ..HvOptions::default()
+    };
     let two = hypervolume_with(&front, &r, &opts).unwrap();
     assert_eq!(two.value, one);
-    assert_eq!(two.method, HvMethod::Exact { algorithm: ExactAlgorithm::Wfg });
+    assert_eq!(
+        two.method,
+        HvMethod::Exact {
+            algorithm: ExactAlgorithm::Wfg
+        }
+    );
 }
 
 #[test]
@@ -205,7 +250,10 @@ fn monte_carlo_interval_covers_the_exact_value() {
         }
         // A calibrated 95% interval misses about 1 in 20; 16 of 20 leaves
         // room for chance but fails a badly calibrated or biased estimate.
-        assert!(covered >= 16, "d={d}: exact value covered {covered}/20 times");
+        assert!(
+            covered >= 16,
+            "d={d}: exact value covered {covered}/20 times"
+        );
     }
 }
 
@@ -232,9 +280,16 @@ fn auto_falls_back_to_monte_carlo_when_the_budget_runs_out() {
     };
     let est = hypervolume_with(&front, &r, &tight).unwrap();
     assert!(!est.is_exact());
-    let HvMethod::MonteCarlo { reason, .. } = &est.method else { unreachable!() };
+    let HvMethod::MonteCarlo { reason, .. } = &est.method else {
+        unreachable!()
+    };
     assert!(reason.contains("budget"), "{reason}");
-    let generous = HvOptions { strategy: HvStrategy::Auto { work_budget: u64::MAX }, ..tight };
+    let generous = HvOptions {
+        strategy: HvStrategy::Auto {
+            work_budget: u64::MAX,
+        },
+        ..tight
+    };
     let exact = hypervolume_with(&front, &r, &generous).unwrap();
     assert!(exact.is_exact());
     assert_eq!(exact.value, hypervolume(&front, &r).unwrap());

@@ -233,6 +233,15 @@ fn small_energy_sets() {
     assert_eq!(two.len(), 2);
     assert!(min_pairwise_distance(&two) > 2f64.sqrt() - 1e-6, "{two:?}");
     assert!(matches!(
+        energy_weights(3, 10_001, 0),
+        Err(MetricError::InvalidArgument(_))
+    ));
+    // A huge count is refused before anything is allocated.
+    assert!(matches!(
+        dirichlet_weights(3, usize::MAX, 0),
+        Err(MetricError::InvalidArgument(_))
+    ));
+    assert!(matches!(
         energy_weights(3, 0, 0),
         Err(MetricError::InvalidArgument(_))
     ));

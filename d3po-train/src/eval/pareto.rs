@@ -100,9 +100,8 @@ mod tests {
     fn brute(points: &[Vec<f64>]) -> Vec<usize> {
         (0..points.len())
             .filter(|&i| {
-                !(0..points.len()).any(|j| {
-                    dominates(&points[j], &points[i]) || (j < i && points[j] == points[i])
-                })
+                !(0..points.len())
+                    .any(|j| dominates(&points[j], &points[i]) || (j < i && points[j] == points[i]))
             })
             .collect()
     }
@@ -112,13 +111,20 @@ mod tests {
         // Small integer grid so ties and duplicates are frequent.
         let mut state = 12345u64;
         let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((state >> 33) % 4) as f64
         };
         for dim in 1..=5 {
             for n in 0..30 {
-                let pts: Vec<Vec<f64>> = (0..n).map(|_| (0..dim).map(|_| next()).collect()).collect();
-                assert_eq!(non_dominated_indices(&pts).unwrap(), brute(&pts), "dim {dim} n {n}");
+                let pts: Vec<Vec<f64>> =
+                    (0..n).map(|_| (0..dim).map(|_| next()).collect()).collect();
+                assert_eq!(
+                    non_dominated_indices(&pts).unwrap(),
+                    brute(&pts),
+                    "dim {dim} n {n}"
+                );
             }
         }
     }
@@ -139,7 +145,11 @@ mod tests {
         let nan = vec![vec![1.0, f64::NAN]];
         assert!(matches!(
             non_dominated_indices(&nan),
-            Err(MetricError::NonFinite { index: 0, coordinate: 1, .. })
+            Err(MetricError::NonFinite {
+                index: 0,
+                coordinate: 1,
+                ..
+            })
         ));
     }
 }

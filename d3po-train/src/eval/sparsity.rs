@@ -33,7 +33,10 @@ pub fn sparsity_morl<P: AsRef<[f64]>>(front: &[P]) -> Result<f64, MetricError> {
         column.clear();
         column.extend(front.iter().map(|p| p.as_ref()[j]));
         column.sort_by(|a, b| cmp_finite(*a, *b));
-        total += column.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>();
+        total += column
+            .windows(2)
+            .map(|w| (w[1] - w[0]).powi(2))
+            .sum::<f64>();
     }
     Ok(total / (n - 1) as f64)
 }

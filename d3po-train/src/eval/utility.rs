@@ -81,7 +81,9 @@ pub fn igd<K: AsRef<[f64]>, A: AsRef<[f64]>>(
 ) -> Result<f64, MetricError> {
     let dim = nonempty_dim("known front", known_front)?;
     if estimate.is_empty() {
-        return Err(MetricError::Empty { what: "estimated front" });
+        return Err(MetricError::Empty {
+            what: "estimated front",
+        });
     }
     check_vectors("estimated front point", estimate, dim)?;
     let total: f64 = known_front

@@ -110,8 +110,10 @@ pub enum HvStrategy {
 }
 
 /// Default work budget of [`HvStrategy::Auto`]: about a minute of one core
-/// on the benchmark machine (see docs/METRICS.md).
-pub const DEFAULT_WORK_BUDGET: u64 = 20_000_000_000;
+/// on the benchmark machine, which does ≈ 3·10⁷ units/s (a 9-d front of
+/// 2000 random sphere points, 1419 non-dominated, costs 4.9·10⁸ units, ≈ 15 s,
+/// and stays exact; see docs/METRICS.md).
+pub const DEFAULT_WORK_BUDGET: u64 = 2_000_000_000;
 
 /// Default Monte-Carlo sample count (about ±0.1–0.3% relative 95% interval on
 /// typical fronts).
@@ -178,7 +180,11 @@ fn prepare<P: AsRef<[f64]>>(points: &[P], reference: &[f64]) -> Result<Prepared,
     Ok(Prepared { d, n, rows })
 }
 
-fn exact(prep: &Prepared, threads: usize, budget: Option<u64>) -> Result<HvResult, wfg::OverBudget> {
+fn exact(
+    prep: &Prepared,
+    threads: usize,
+    budget: Option<u64>,
+) -> Result<HvResult, wfg::OverBudget> {
     let Prepared { d, n, ref rows } = *prep;
     let (value, algorithm) = if n == 0 {
         (0.0, ExactAlgorithm::Trivial)
@@ -192,10 +198,16 @@ fn exact(prep: &Prepared, threads: usize, budget: Option<u64>) -> Result<HvResul
         (sweep2d::area_sorted(rows), ExactAlgorithm::Sweep2d)
     } else if d == 3 {
         let mut stair = sweep3d::Staircase::default();
-        (sweep3d::volume_sorted(rows, &mut stair), ExactAlgorithm::Sweep3d)
+        (
+            sweep3d::volume_sorted(rows, &mut stair),
+            ExactAlgorithm::Sweep3d,
+        )
     } else {
         let budget = wfg::Budget::new(budget);
-        (wfg::volume(rows, n, d, threads, &budget)?, ExactAlgorithm::Wfg)
+        (
+            wfg::volume(rows, n, d, threads, &budget)?,
+            ExactAlgorithm::Wfg,
+        )
     };
     Ok(HvResult {
         value,
@@ -268,7 +280,12 @@ pub fn hypervolume_with<P: AsRef<[f64]>>(
     let prep = prepare(points, reference)?;
     let threads = options.threads.max(1);
     match options.strategy {
-        HvStrategy::MonteCarlo => Ok(monte_carlo(&prep, options.samples, options.seed, "requested")),
+        HvStrategy::MonteCarlo => Ok(monte_carlo(
+            &prep,
+            options.samples,
+            options.seed,
+            "requested",
+        )),
         HvStrategy::Exact => exact(&prep, threads, None).map_err(|wfg::OverBudget| {
             MetricError::InvalidArgument("hypervolume: work budget exceeded".into())
         }),

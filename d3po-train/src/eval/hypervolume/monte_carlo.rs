@@ -14,7 +14,13 @@ const Z95: f64 = 1.959_963_984_540_054;
 
 /// Estimate and 95% interval `(value, [low, high])` for `n` rows of `set`
 /// (`d` columns, reference at the origin, coordinates positive).
-pub(super) fn estimate(set: &[f64], n: usize, d: usize, samples: u64, seed: u64) -> (f64, [f64; 2]) {
+pub(super) fn estimate(
+    set: &[f64],
+    n: usize,
+    d: usize,
+    samples: u64,
+    seed: u64,
+) -> (f64, [f64; 2]) {
     if n == 0 || samples == 0 {
         return (0.0, [0.0, 0.0]);
     }
@@ -29,7 +35,10 @@ pub(super) fn estimate(set: &[f64], n: usize, d: usize, samples: u64, seed: u64)
     // which ends the scan early.
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| box_volume(row(set, d, b)).total_cmp(&box_volume(row(set, d, a))));
-    let sorted: Vec<f64> = order.iter().flat_map(|&i| row(set, d, i).iter().copied()).collect();
+    let sorted: Vec<f64> = order
+        .iter()
+        .flat_map(|&i| row(set, d, i).iter().copied())
+        .collect();
 
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut sample = vec![0.0f64; d];

@@ -51,7 +51,10 @@ impl Staircase {
         // Height of the staircase just left of the next step right of px.
         let mut height = self
             .steps
-            .range((std::ops::Bound::Excluded(Key(px)), std::ops::Bound::Unbounded))
+            .range((
+                std::ops::Bound::Excluded(Key(px)),
+                std::ops::Bound::Unbounded,
+            ))
             .next()
             .map_or(0.0, |(_, &y)| y);
         // Walk left from px: steps no higher than py are now dominated; each

@@ -158,7 +158,14 @@ impl<'b> Worker<'b> {
         self.charge(i as u64)?;
         let mut child = std::mem::take(&mut self.levels[level + 1]);
         let mut work = 0;
-        let m = sort_nondominated(&self.limited, i, d - 1, &mut self.idx, &mut child, &mut work);
+        let m = sort_nondominated(
+            &self.limited,
+            i,
+            d - 1,
+            &mut self.idx,
+            &mut child,
+            &mut work,
+        );
         let result = self
             .charge(work)
             .and_then(|()| self.volume(&child, m, d - 1, level + 1));

@@ -48,10 +48,21 @@ impl PreferencePolicy for d3po_infer::Policy<'_> {
         let mut pref32 = [0f32; MAX_PREF_DIM];
         let mut act32 = [0f32; MAX_ACTION_DIM];
         obs32.iter_mut().zip(obs).for_each(|(d, s)| *d = *s as f32);
-        pref32.iter_mut().zip(pref).for_each(|(d, s)| *d = *s as f32);
-        d3po_infer::Policy::act(self, &obs32[..n_obs], &pref32[..n_pref], &mut act32[..n_act])
-            .map_err(|e| anyhow::anyhow!("policy: {e}"))?;
-        action.iter_mut().zip(&act32).for_each(|(d, s)| *d = f64::from(*s));
+        pref32
+            .iter_mut()
+            .zip(pref)
+            .for_each(|(d, s)| *d = *s as f32);
+        d3po_infer::Policy::act(
+            self,
+            &obs32[..n_obs],
+            &pref32[..n_pref],
+            &mut act32[..n_act],
+        )
+        .map_err(|e| anyhow::anyhow!("policy: {e}"))?;
+        action
+            .iter_mut()
+            .zip(&act32)
+            .for_each(|(d, s)| *d = f64::from(*s));
         Ok(())
     }
 }

@@ -70,7 +70,13 @@ where
     let set = protocol.default_preferences();
     let prefs = set.generate(env.spec().reward_dim())?;
     drop(env);
-    let mut report = evaluate(make_env, policy, &prefs, protocol.default_episodes(), protocol)?;
+    let mut report = evaluate(
+        make_env,
+        policy,
+        &prefs,
+        protocol.default_episodes(),
+        protocol,
+    )?;
     report.preference_set = Some(set);
     Ok(report)
 }
@@ -99,13 +105,19 @@ where
     let spec = env.spec().clone();
     let dim = spec.reward_dim();
     ensure!(!prefs.is_empty(), "no preferences to evaluate");
-    ensure!(episodes_per_pref > 0, "episodes per preference must be at least 1");
+    ensure!(
+        episodes_per_pref > 0,
+        "episodes per preference must be at least 1"
+    );
     let gamma = protocol.gamma.unwrap_or(spec.gamma);
     ensure!(
         gamma.is_finite() && (0.0..=1.0).contains(&gamma),
         "discount γ = {gamma} is outside [0, 1]"
     );
-    let ref_point = protocol.ref_point.clone().unwrap_or_else(|| spec.ref_point.clone());
+    let ref_point = protocol
+        .ref_point
+        .clone()
+        .unwrap_or_else(|| spec.ref_point.clone());
     let prefs = normalise_preferences(prefs, dim)?;
     let cap = protocol
         .max_episode_steps
@@ -132,7 +144,9 @@ where
                         let a = discrete_index(action[0], n)?;
                         env.step(Action::Discrete(a), &mut obs, &mut reward)?
                     }
-                    ActionSpace::Box(_) => env.step(Action::Continuous(&action), &mut obs, &mut reward)?,
+                    ActionSpace::Box(_) => {
+                        env.step(Action::Continuous(&action), &mut obs, &mut reward)?
+                    }
                 };
                 for (m, r) in mean.iter_mut().zip(&reward) {
                     *m += discount * r / episodes_per_pref as f64;
@@ -152,7 +166,10 @@ where
     let kept = match protocol.max_front_points {
         Some(max) => {
             let points: Vec<&[f64]> = pareto.iter().map(|&i| returns[i].as_slice()).collect();
-            crowding_cut(&points, max)?.into_iter().map(|j| pareto[j]).collect()
+            crowding_cut(&points, max)?
+                .into_iter()
+                .map(|j| pareto[j])
+                .collect()
         }
         None => pareto.clone(),
     };
@@ -185,7 +202,11 @@ fn normalise_preferences(prefs: &[Vec<f64>], dim: usize) -> anyhow::Result<Vec<V
         .iter()
         .enumerate()
         .map(|(i, w)| {
-            ensure!(w.len() == dim, "preference {i} has {} values, the env has {dim} objectives", w.len());
+            ensure!(
+                w.len() == dim,
+                "preference {i} has {} values, the env has {dim} objectives",
+                w.len()
+            );
             ensure!(
                 w.iter().all(|x| x.is_finite() && *x >= 0.0),
                 "preference {i} has a negative or non-finite value"

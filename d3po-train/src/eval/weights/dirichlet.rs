@@ -11,7 +11,11 @@ use super::check_dim_count;
 use crate::eval::MetricError;
 
 /// `count` Dirichlet(1) weights of dimension `dim`, from `seed` (ChaCha8).
-pub fn dirichlet_weights(dim: usize, count: usize, seed: u64) -> Result<Vec<Vec<f64>>, MetricError> {
+pub fn dirichlet_weights(
+    dim: usize,
+    count: usize,
+    seed: u64,
+) -> Result<Vec<Vec<f64>>, MetricError> {
     check_dim_count(dim, count)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     Ok((0..count).map(|_| sample(&mut rng, dim)).collect())

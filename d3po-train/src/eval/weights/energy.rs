@@ -44,9 +44,20 @@ const RESTART_AFTER: usize = 30;
 
 type Points = Vec<Vec<f64>>;
 
+/// Largest energy set: the optimisation costs O(count² · d) per iteration
+/// (up to 1000 iterations), so larger sets would run for hours.
+pub const MAX_ENERGY_WEIGHTS: usize = 10_000;
+
 /// `count` well-spaced weights of dimension `dim` from `seed`.
 pub fn energy_weights(dim: usize, count: usize, seed: u64) -> Result<Points, MetricError> {
     check_dim_count(dim, count)?;
+    if count > MAX_ENERGY_WEIGHTS {
+        return Err(MetricError::InvalidArgument(format!(
+            "{count} Riesz-energy weights requested; at most {MAX_ENERGY_WEIGHTS} \
+             (the optimisation is quadratic in the count); use Dirichlet or \
+             Das–Dennis weights for larger sets"
+        )));
+    }
     if dim == 1 {
         return Ok(vec![vec![1.0]]);
     }
@@ -132,7 +143,8 @@ fn kmeans(data: &[Vec<f64>], centroids: &mut [Vec<f64>], n_fixed: usize) {
     let mut sums = vec![vec![0.0; dim]; k];
     let mut counts = vec![0usize; k];
     for _ in 0..KMEANS_MAX_ITER {
-        sums.iter_mut().for_each(|s| s.iter_mut().for_each(|x| *x = 0.0));
+        sums.iter_mut()
+            .for_each(|s| s.iter_mut().for_each(|x| *x = 0.0));
         counts.iter_mut().for_each(|c| *c = 0);
         for p in data {
             let mut best = (f64::INFINITY, 0);
@@ -152,7 +164,11 @@ fn kmeans(data: &[Vec<f64>], centroids: &mut [Vec<f64>], n_fixed: usize) {
             }
             let mean: Vec<f64> = sums[j].iter().map(|s| s / counts[j] as f64).collect();
             let mean = onto_simplex(mean);
-            moved += mean.iter().zip(&centroids[j]).map(|(a, b)| (a - b).abs()).sum::<f64>();
+            moved += mean
+                .iter()
+                .zip(&centroids[j])
+                .map(|(a, b)| (a - b).abs())
+                .sum::<f64>();
             centroids[j] = mean;
         }
         if moved / (k as f64) < KMEANS_TOL {

@@ -14,7 +14,7 @@ mod energy;
 
 pub use das_dennis::{das_dennis, das_dennis_count};
 pub use dirichlet::dirichlet_weights;
-pub use energy::energy_weights;
+pub use energy::{MAX_ENERGY_WEIGHTS, energy_weights};
 
 use serde::{Deserialize, Serialize};
 
@@ -56,7 +56,12 @@ impl PreferenceSet {
     }
 }
 
-/// Rejects a zero dimension or count (shared by the generators).
+/// Largest weight set any generator makes: a count from a user (CLI) must
+/// give a clear error, not an allocation failure that aborts the process.
+pub const MAX_WEIGHTS: usize = 10_000_000;
+
+/// Rejects a zero dimension, a zero count or one above [`MAX_WEIGHTS`]
+/// (shared by the generators).
 fn check_dim_count(dim: usize, count: usize) -> Result<(), MetricError> {
     if dim == 0 {
         return Err(MetricError::ZeroDimension { what: "weight" });
@@ -65,6 +70,11 @@ fn check_dim_count(dim: usize, count: usize) -> Result<(), MetricError> {
         return Err(MetricError::InvalidArgument(
             "a weight set needs at least one weight".into(),
         ));
+    }
+    if count > MAX_WEIGHTS {
+        return Err(MetricError::InvalidArgument(format!(
+            "a weight set of {count} weights is more than the {MAX_WEIGHTS} allowed"
+        )));
     }
     Ok(())
 }
