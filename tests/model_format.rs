@@ -313,11 +313,10 @@ fn content_errors_behind_a_valid_checksum() {
     // Non-zero padding between header and weights.
     let mut pad = raw_file(&header, &params);
     let h_len = u32::from_le_bytes([pad[8], pad[9], pad[10], pad[11]]) as usize;
-    if (16 + h_len) % 16 != 0 {
-        pad[16 + h_len] = 1;
-        rechecksum(&mut pad);
-        assert_eq!(ModelFile::parse(&pad).unwrap_err(), Error::ReservedNotZero);
-    }
+    assert!(!h_len.is_multiple_of(16), "this header needs padding");
+    pad[16 + h_len] = 1;
+    rechecksum(&mut pad);
+    assert_eq!(ModelFile::parse(&pad).unwrap_err(), Error::ReservedNotZero);
     // Garbage header bytes.
     let mut garbage = raw_file(&header, &params);
     for b in &mut garbage[16..16 + h_len] {
