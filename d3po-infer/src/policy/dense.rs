@@ -13,20 +13,48 @@ const WIDE: usize = 64;
 #[cfg(not(target_feature = "avx2"))]
 const WIDE: usize = 32;
 
+/// Accumulator sets of the 16- and 8-wide blocks (see [`block`]). With AVX2
+/// a 16/8-wide block is 2/1 registers, so 4/8 sets fill 8 of the 16; with
+/// SSE2 the measured best is fewer (more spill than latency to hide).
+#[cfg(target_feature = "avx2")]
+const SETS: (usize, usize) = (4, 8);
+#[cfg(not(target_feature = "avx2"))]
+const SETS: (usize, usize) = (1, 4);
+
 /// Adds `x · W[:, col..col + B]` to `y[col + skip..col + B]`. With `skip > 0`
 /// the block overlaps columns an earlier block already covered; their sums
 /// are computed but not added, so a ragged tail still runs at full width.
+///
+/// `K` independent accumulator sets take the inputs in turn (summed at the
+/// end): a narrow block has too few accumulators to hide the latency of the
+/// vector add (4 cycles), so without them it runs at a quarter of its speed.
 #[inline(always)]
-fn block<const B: usize>(x: &[f32], w: &[f32], out: usize, col: usize, skip: usize, y: &mut [f32]) {
-    let mut sum = [0.0f32; B];
-    for (&xi, row) in x.iter().zip(w.chunks_exact(out)) {
-        let row = &row[col..col + B];
-        for (s, &wv) in sum.iter_mut().zip(row) {
+fn block<const B: usize, const K: usize>(
+    x: &[f32],
+    w: &[f32],
+    out: usize,
+    col: usize,
+    skip: usize,
+    y: &mut [f32],
+) {
+    let mut sums = [[0.0f32; B]; K];
+    let (xs, ws) = (x.chunks_exact(K), w.chunks_exact(out * K));
+    let (x_rest, w_rest) = (xs.remainder(), ws.remainder());
+    for (xk, wk) in xs.zip(ws) {
+        for ((sum, &xi), row) in sums.iter_mut().zip(xk).zip(wk.chunks_exact(out)) {
+            for (s, &wv) in sum.iter_mut().zip(&row[col..col + B]) {
+                *s += xi * wv;
+            }
+        }
+    }
+    for (&xi, row) in x_rest.iter().zip(w_rest.chunks_exact(out)) {
+        for (s, &wv) in sums[0].iter_mut().zip(&row[col..col + B]) {
             *s += xi * wv;
         }
     }
-    for (yo, s) in y[col + skip..col + B].iter_mut().zip(&sum[skip..]) {
-        *yo += s;
+    for c in skip..B {
+        let total: f32 = sums.iter().map(|s| s[c]).sum();
+        y[col + c] += total;
     }
 }
 
@@ -45,25 +73,29 @@ pub(crate) fn accumulate(x: &[f32], w: &[f32], y: &mut [f32]) {
     let out = y.len();
     let mut col = 0;
     while col + WIDE <= out {
-        block::<WIDE>(x, w, out, col, 0, y);
+        block::<WIDE, 1>(x, w, out, col, 0, y);
         col += WIDE;
     }
+    while col + 16 <= out {
+        block::<16, { SETS.0 }>(x, w, out, col, 0, y);
+        col += 16;
+    }
     while col + 8 <= out {
-        block::<8>(x, w, out, col, 0, y);
+        block::<8, { SETS.1 }>(x, w, out, col, 0, y);
         col += 8;
     }
     // The ragged rest (< 8 columns): one overlapping block ending at `out`.
     if col < out {
         if out >= 8 {
-            block::<8>(x, w, out, out - 8, col - (out - 8), y);
+            block::<8, { SETS.1 }>(x, w, out, out - 8, col - (out - 8), y);
         } else if out >= 4 {
-            block::<4>(x, w, out, 0, 0, y);
+            block::<4, 8>(x, w, out, 0, 0, y);
             if out > 4 {
-                block::<4>(x, w, out, out - 4, 8 - out, y);
+                block::<4, 8>(x, w, out, out - 4, 8 - out, y);
             }
         } else {
             for c in 0..out {
-                block::<1>(x, w, out, c, 0, y);
+                block::<1, 8>(x, w, out, c, 0, y);
             }
         }
     }

@@ -1,6 +1,7 @@
 //! Evaluation of the preference-conditioned actor π(a | s, ω).
 
 mod dense;
+mod rsqrt;
 mod sample;
 mod scratch;
 pub(crate) mod tanh;
@@ -176,7 +177,7 @@ impl<'a> Policy<'a> {
         for (((o, m), v), rows) in chunks.zip(w0.chunks(INPUT_CHUNK * n0)) {
             let x = &mut chunk[..o.len()];
             for (((x, &o), &m), &v) in x.iter_mut().zip(o).zip(m).zip(v) {
-                *x = ((o - m) / libm::sqrtf(v + eps)).max(-clip).min(clip);
+                *x = ((o - m) * rsqrt::inv_sqrt(v + eps)).max(-clip).min(clip);
             }
             dense::accumulate(x, rows, y0);
         }

@@ -62,14 +62,16 @@ impl Actor {
     pub fn sample(&self, out: &[f32], rng: &mut impl Rng, actions: &mut [f32], logp: &mut [f32]) {
         let k = self.mlp.output_dim();
         let w = self.action_width();
+        let std = gaussian::DiagStd::new(&self.log_std);
+        let sigma: Vec<f32> = self.log_std.iter().map(|l| l.exp()).collect();
         for (r, row) in out.chunks_exact(k).enumerate() {
             let a = &mut actions[r * w..(r + 1) * w];
             match self.head {
                 Head::Gaussian { .. } => {
-                    for ((ai, &m), &ls) in a.iter_mut().zip(row).zip(&self.log_std) {
-                        *ai = m + ls.exp() * rng.sample::<f32, _>(StandardNormal);
+                    for ((ai, &m), &s) in a.iter_mut().zip(row).zip(&sigma) {
+                        *ai = m + s * rng.sample::<f32, _>(StandardNormal);
                     }
-                    logp[r] = gaussian::log_prob(a, row, &self.log_std) as f32;
+                    logp[r] = gaussian::log_prob(a, row, &std) as f32;
                 }
                 Head::Categorical { n } => {
                     let mut lp = vec![0.0; n];
@@ -131,7 +133,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let actor = Actor::new(3, &[8], Head::Gaussian { dim: 2 }, -1.0, &mut rng).unwrap();
         let n = 20_000;
-        let mean = vec![0.5f32, -0.5].repeat(n);
+        let mean = [0.5f32, -0.5].repeat(n);
         let (mut a, mut lp) = (vec![0f32; 2 * n], vec![0f32; n]);
         actor.sample(&mean, &mut rng, &mut a, &mut lp);
         let s0: Vec<f64> = a.iter().step_by(2).map(|&x| x as f64).collect();
@@ -140,7 +142,7 @@ mod tests {
         // σ = e^{-1} = 0.368; 5σ bounds on the sample mean and std.
         assert!((m - 0.5).abs() < 5.0 * 0.368 / (n as f64).sqrt(), "{m}");
         assert!((sd - 0.368).abs() < 0.01, "{sd}");
-        let lp0 = gaussian::log_prob(&a[..2], &mean[..2], &actor.log_std);
+        let lp0 = gaussian::log_prob(&a[..2], &mean[..2], &gaussian::DiagStd::new(&actor.log_std));
         assert!((lp[0] as f64 - lp0).abs() < 1e-5);
     }
 
@@ -149,7 +151,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(2);
         let actor = Actor::new(3, &[8], Head::Categorical { n: 3 }, 0.0, &mut rng).unwrap();
         let n = 30_000;
-        let logits = vec![0.0f32, 1.0, -1.0].repeat(n);
+        let logits = [0.0f32, 1.0, -1.0].repeat(n);
         let (mut a, mut lp) = (vec![0f32; n], vec![0f32; n]);
         actor.sample(&logits, &mut rng, &mut a, &mut lp);
         let z: f64 = [0.0f64, 1.0, -1.0].iter().map(|v| v.exp()).sum();

@@ -160,6 +160,43 @@ mod tests {
         assert_eq!(lsw.clip_fraction, 0.5);
     }
 
+    /// The paper's Example F.1: ω = (½, ½), A = (+1, −0.9), ρ above 1 + ε.
+    /// ES sees ω·A = 0.05 > 0 with ρ clipped: zero gradient. LSW clips
+    /// objective 1 and keeps objective 2: ∂J/∂ρ = ½ · (−0.9) = −0.45.
+    #[test]
+    fn example_f1() {
+        let (ratio, adv, omega) = ([1.25], [1.0f32, -0.9], [0.5f32, 0.5]);
+        let es = early_scalarization(&ratio, &adv, &omega, 2, 0.2, false);
+        assert_eq!(es.d_ratio[0], 0.0);
+        let lsw = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, false);
+        assert!((lsw.d_ratio[0] + 0.45).abs() < 1e-7, "{}", lsw.d_ratio[0]);
+    }
+
+    /// Lemma F.1: inside the trust region (no clipping) the three agree when
+    /// advantages are not renormalised, since ω·A is linear; with aligned
+    /// signs and ρ outside the region, ES and LSW clip the same samples.
+    #[test]
+    fn lemma_f1_cases() {
+        let ratio = [0.9, 1.1, 1.05];
+        let adv = [0.5f32, -0.2, 1.0, 0.3, -0.4, -0.8];
+        let omega = [0.3f32, 0.7, 0.5, 0.5, 0.9, 0.1];
+        let es = early_scalarization(&ratio, &adv, &omega, 2, 0.2, false);
+        let lsw = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, false);
+        assert!((es.objective - lsw.objective).abs() < 1e-7);
+        assert!(
+            es.d_ratio
+                .iter()
+                .zip(&lsw.d_ratio)
+                .all(|(a, b)| (a - b).abs() < 1e-7)
+        );
+        // Aligned signs, ρ = 1.5: both objectives clipped, like their sum.
+        let (r, a, w) = ([1.5], [1.0f32, 2.0], [0.4f32, 0.6]);
+        let es = early_scalarization(&r, &a, &w, 2, 0.2, false);
+        let lsw = late_stage_weighting(&r, &a, &w, 2, 0.2, false);
+        assert_eq!((es.d_ratio[0], lsw.d_ratio[0]), (0.0, 0.0));
+        assert!((es.objective - lsw.objective).abs() < 1e-7);
+    }
+
     #[test]
     fn mvs_normalises_each_objective_before_weighting() {
         // Objective 1 has 100× the scale of objective 0; after per-objective

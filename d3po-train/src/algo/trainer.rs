@@ -226,10 +226,10 @@ impl Trainer {
 
             // Bootstrap targets of envs whose episode ended now: 0 after a
             // terminal state, V(final obs, ω) after a truncation; then a new ω.
-            for i in 0..n {
+            for (i, &ended) in done.iter().enumerate() {
                 let k = t * n + i;
-                self.roll.episode_end[k] = done[i];
-                if !done[i] {
+                self.roll.episode_end[k] = ended;
+                if !ended {
                     continue;
                 }
                 let target = &mut self.roll.next_values[k * d..(k + 1) * d];

@@ -9,6 +9,7 @@ use super::gae::{GaeInput, gae};
 use super::scalarize::{
     Surrogate, early_scalarization, late_stage_weighting, mid_vectorial_scalarization,
 };
+use crate::nn::gaussian::DiagStd;
 use crate::nn::{Adam, MlpCache, categorical, clip_grad_norm, gaussian};
 use rand::Rng;
 use rand::seq::SliceRandom;
@@ -246,6 +247,7 @@ impl Learner {
         let mut d_out = vec![0.0f32; rows * k];
         let mut d_log_std = vec![0.0f32; self.actor.log_std.len()];
         let mut entropy = 0.0;
+        let std = DiagStd::new(&self.actor.log_std);
         for t in 0..rows {
             // −J: ∂(−J)/∂log π_t = −(∂J/∂ρ_t) ρ_t.
             let scale = -sur.d_ratio[t] * ratio[t];
@@ -254,7 +256,7 @@ impl Learner {
             match self.actor.head {
                 Head::Gaussian { dim } => {
                     let a = &s.actions[t * dim..(t + 1) * dim];
-                    gaussian::log_prob_grad(a, o, &self.actor.log_std, scale, g, &mut d_log_std);
+                    gaussian::log_prob_grad(a, o, &std, scale, g, &mut d_log_std);
                 }
                 Head::Categorical { n } => {
                     let mut lp = vec![0.0; n];
@@ -344,12 +346,11 @@ impl Learner {
             Head::Categorical { n } => n,
         };
         let (mut lp, mut lq) = (vec![0.0; n_act], vec![0.0; n_act]);
+        let kl_inv_var = DiagStd::new(&self.actor.log_std).kl_inv_var(cfg.div_std_floor);
         for t in 0..rows {
             let (a, b) = (&out[t * k..(t + 1) * k], &out2[t * k..(t + 1) * k]);
             kl[t] = match self.actor.head {
-                Head::Gaussian { .. } => {
-                    gaussian::kl_shared_std(a, b, &self.actor.log_std, cfg.div_std_floor)
-                }
+                Head::Gaussian { .. } => gaussian::kl_shared_std(a, b, &kl_inv_var),
                 Head::Categorical { .. } => {
                     categorical::log_softmax(a, &mut lp);
                     categorical::log_softmax(b, &mut lq);
@@ -367,15 +368,9 @@ impl Learner {
                 &mut d_out_perturbed[t * k..(t + 1) * k],
             );
             match self.actor.head {
-                Head::Gaussian { .. } => gaussian::kl_shared_std_grad(
-                    a,
-                    b,
-                    &self.actor.log_std,
-                    cfg.div_std_floor,
-                    scale,
-                    ga,
-                    gb,
-                ),
+                Head::Gaussian { .. } => {
+                    gaussian::kl_shared_std_grad(a, b, &kl_inv_var, scale, ga, gb)
+                }
                 Head::Categorical { .. } => {
                     categorical::log_softmax(a, &mut lp);
                     categorical::log_softmax(b, &mut lq);
@@ -389,11 +384,12 @@ impl Learner {
     /// log π(a_t | s_t, ω_t) for each row of network outputs.
     fn log_probs(&self, out: &[f32], actions: &[f32]) -> Vec<f64> {
         let k = self.actor.mlp.output_dim();
+        let std = DiagStd::new(&self.actor.log_std);
         match self.actor.head {
             Head::Gaussian { dim } => out
                 .chunks_exact(k)
                 .zip(actions.chunks_exact(dim))
-                .map(|(o, a)| gaussian::log_prob(a, o, &self.actor.log_std))
+                .map(|(o, a)| gaussian::log_prob(a, o, &std))
                 .collect(),
             Head::Categorical { n } => {
                 let mut lp = vec![0.0; n];
@@ -435,6 +431,7 @@ impl Learner {
             let sur = late_stage_weighting(&ratio, &s.adv, &one_hot, d, cfg.clip, true);
             let mut d_out = vec![0.0f32; rows * k];
             let mut d_log_std = vec![0.0f32; self.actor.log_std.len()];
+            let std = DiagStd::new(&self.actor.log_std);
             for t in 0..rows {
                 let scale = sur.d_ratio[t] * ratio[t];
                 let (o, g) = (&out[t * k..(t + 1) * k], &mut d_out[t * k..(t + 1) * k]);
@@ -442,7 +439,7 @@ impl Learner {
                     Head::Gaussian { dim } => gaussian::log_prob_grad(
                         &s.actions[t * dim..(t + 1) * dim],
                         o,
-                        &self.actor.log_std,
+                        &std,
                         scale,
                         g,
                         &mut d_log_std,

@@ -2,6 +2,7 @@
 
 use super::matmul;
 use anyhow::{bail, ensure};
+use d3po_infer::fast_tanh;
 
 /// Layer sizes and one flat parameter vector. Layer `l` occupies
 /// `W_l` (`sizes[l] × sizes[l+1]`, input-major) followed by `b_l`.
@@ -106,7 +107,10 @@ impl Mlp {
                 for (v, &bv) in row.iter_mut().zip(b) {
                     *v += bv;
                     if hidden {
-                        *v = v.tanh();
+                        // The same rational tanh as d3po-infer (|error| ≤ 1e-6),
+                        // so training and deployment compute the same network;
+                        // it also vectorises, libm's tanhf does not.
+                        *v = fast_tanh(*v);
                     }
                 }
             }
@@ -227,7 +231,7 @@ mod tests {
         let mut grads = vec![0.0; m.params().len()];
         let d_out: Vec<f32> = c.iter().map(|&v| v as f32).collect();
         m.backward(&mut cache, &d_out, &mut grads);
-        for i in 0..m.params().len() {
+        for (i, &analytic) in grads.iter().enumerate() {
             let h = 1e-3f32;
             let mut plus = m.clone();
             plus.params_mut()[i] += h;
@@ -235,9 +239,8 @@ mod tests {
             minus.params_mut()[i] -= h;
             let numeric = (loss(&plus) - loss(&minus)) / (2.0 * h as f64);
             assert!(
-                (grads[i] as f64 - numeric).abs() < 2e-3,
-                "param {i}: {} vs {numeric}",
-                grads[i]
+                (analytic as f64 - numeric).abs() < 2e-3,
+                "param {i}: {analytic} vs {numeric}"
             );
         }
         // Backward accumulates.
