@@ -7,7 +7,7 @@
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use d3po::fixtures::{Shape, SplitMix, random_model};
-use d3po_infer::Policy;
+use d3po_infer::{Policy, Preference, Scratch};
 use std::hint::black_box;
 
 /// Output-major copy of the same network, evaluated with dot products.
@@ -92,6 +92,19 @@ fn bench_shape(c: &mut Criterion, name: &str, shape: Shape) {
     let mut group = c.benchmark_group(format!("act/{name}"));
     group.bench_function("d3po-infer", |b| {
         b.iter(|| policy.act(black_box(&obs), black_box(&pref), black_box(&mut out)))
+    });
+    // The control-loop path: preference checked once, scratch reused.
+    let checked = Preference::for_dim(&pref, policy.pref_dim()).expect("fixture preference");
+    let mut scratch = Scratch::new();
+    group.bench_function("d3po-infer-act_with", |b| {
+        b.iter(|| {
+            policy.act_with(
+                &mut scratch,
+                black_box(&obs),
+                black_box(&checked),
+                black_box(&mut out),
+            )
+        })
     });
     if let d3po_infer::ActionSpace::Continuous { .. } = policy.layout().action() {
         let naive = Naive::new(&policy);
