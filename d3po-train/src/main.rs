@@ -24,6 +24,8 @@ enum Command {
     Metrics(cli::metrics::MetricsArgs),
     /// Train a preference-conditioned policy with D3PO.
     Train(cli::train::TrainArgs),
+    /// Evaluate a saved model (HV, EU, SP, front) with the paper's or the authors' protocol.
+    Eval(cli::eval::EvalArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -32,6 +34,7 @@ fn main() -> std::process::ExitCode {
         Command::Env(args) => cli::env::run(args),
         Command::Metrics(args) => cli::metrics::run(args),
         Command::Train(args) => cli::train::run(args),
+        Command::Eval(args) => cli::eval::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

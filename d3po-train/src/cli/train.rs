@@ -51,15 +51,33 @@ pub struct TrainArgs {
     quiet: bool,
 }
 
-/// Preset → TOML file → `--set` overrides → validated [`Config`].
+/// Preset → TOML file → `--set` overrides → validated [`Config`]. A key the
+/// config does not have, or a value of the wrong type, is an error naming it.
 pub fn resolve_config(
     preset: Preset,
     file: Option<&Path>,
     overrides: &[String],
 ) -> anyhow::Result<Config> {
-    let mut value = serde_json::to_value(Config::preset(preset))?;
-    let Value::Object(map) = &mut value else {
+    let base = serde_json::to_value(Config::preset(preset))?;
+    let Value::Object(mut map) = base.clone() else {
         bail!("config is not an object")
+    };
+    let mut set = |key: String, value: Value, origin: &str| -> anyhow::Result<()> {
+        let Some(default) = base.get(&key) else {
+            let known: Vec<&String> = base
+                .as_object()
+                .map(|m| m.keys().collect())
+                .unwrap_or_default();
+            bail!("{origin}: unknown hyper-parameter `{key}` (known: {known:?})");
+        };
+        // Check the value alone against the field's type, for a precise message.
+        let mut probe = base.clone();
+        probe[&key] = value.clone();
+        if let Err(e) = serde_json::from_value::<Config>(probe) {
+            bail!("{origin}: `{key}` = {value} does not fit (default {default}): {e}");
+        }
+        map.insert(key, value);
+        Ok(())
     };
     if let Some(path) = file {
         let text =
@@ -67,7 +85,7 @@ pub fn resolve_config(
         let table: toml::Table =
             toml::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
         for (k, v) in table {
-            map.insert(k, serde_json::to_value(v)?);
+            set(k, serde_json::to_value(v)?, &path.display().to_string())?;
         }
     }
     for o in overrides {
@@ -76,9 +94,9 @@ pub fn resolve_config(
         };
         // A JSON literal (number, bool, list) if it parses, else a string (enum names).
         let parsed = serde_json::from_str(v).unwrap_or_else(|_| Value::String(v.to_string()));
-        map.insert(k.trim().to_string(), parsed);
+        set(k.trim().to_string(), parsed, &format!("--set {o}"))?;
     }
-    let cfg: Config = serde_json::from_value(value).context("hyper-parameters")?;
+    let cfg: Config = serde_json::from_value(Value::Object(map)).context("hyper-parameters")?;
     cfg.validate()?;
     Ok(cfg)
 }
