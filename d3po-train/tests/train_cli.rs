@@ -43,6 +43,7 @@ fn train_writes_a_run_directory_that_eval_reads() {
         "best.d3po",
         "eval.json",
         "front.csv",
+        "front.svg",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }

@@ -6,7 +6,8 @@
 //!
 //! The run directory gets `config.json` (resolved, with the seed and env),
 //! `metrics.jsonl` (one line per update), `model.d3po` (final), `best.d3po`
-//! (best evaluation HV), `eval.json` and `front.csv` (final evaluation).
+//! (best evaluation HV), `eval.json`, `front.csv` and `front.svg` (final
+//! evaluation), and with `eval_every > 0` also `eval_initial.json` (the untrained policy).
 
 use anyhow::{Context, bail};
 use clap::Args;
@@ -137,6 +138,20 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             out.display()
         );
     }
+    if cfg.eval_every > 0 {
+        // The untrained policy, the baseline the run should beat.
+        let initial = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
+        std::fs::write(
+            out.join("eval_initial.json"),
+            serde_json::to_string_pretty(&initial)?,
+        )?;
+        if !args.quiet {
+            eprintln!(
+                "initial policy: HV {:.6}, EU {:.6}",
+                initial.metrics.hv.value, initial.metrics.eu
+            );
+        }
+    }
     while trainer.steps < args.steps {
         let mut line = trainer.iterate()?;
         if cfg.eval_every > 0 && trainer.steps >= next_eval && trainer.steps < args.steps {
@@ -180,7 +195,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     if report.metrics.hv.value > best_hv {
         std::fs::write(out.join("best.d3po"), &model)?;
     }
-    write_report(&out, &report)?;
+    write_report(&out, &report, &trainer.spec.objectives)?;
     let m = &report.metrics;
     let seconds = trainer.elapsed_seconds().max(1e-9);
     let (rollout_s, update_s) = trainer.split_seconds();
@@ -205,8 +220,8 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `eval.json` (the full report) and `front.csv` (one point per line, objective names as header).
-fn write_report(out: &Path, report: &EvalReport) -> anyhow::Result<()> {
+/// `eval.json` (the full report), `front.csv` (one point per line) and `front.svg`.
+fn write_report(out: &Path, report: &EvalReport, names: &[String]) -> anyhow::Result<()> {
     std::fs::write(out.join("eval.json"), serde_json::to_string_pretty(report)?)?;
     let mut csv = String::new();
     for p in &report.front {
@@ -215,5 +230,18 @@ fn write_report(out: &Path, report: &EvalReport) -> anyhow::Result<()> {
         csv.push('\n');
     }
     std::fs::write(out.join("front.csv"), csv)?;
+    let title = format!(
+        "{} — {} front, {} protocol, γ = {}",
+        report.env_id,
+        report.front.len(),
+        serde_json::to_value(report.protocol.name)?
+            .as_str()
+            .unwrap_or("?"),
+        report.gamma
+    );
+    std::fs::write(
+        out.join("front.svg"),
+        d3po_train::plot::front_svg(&report.front, names, &title),
+    )?;
     Ok(())
 }
