@@ -33,6 +33,8 @@ use rand_chacha::ChaCha8Rng;
 
 use super::{check_dim_count, das_dennis, das_dennis_count};
 use crate::eval::MetricError;
+use std::collections::HashMap;
+use std::sync::{Mutex, OnceLock};
 
 const SAMPLES: usize = 10_000;
 const KMEANS_MAX_ITER: usize = 1000;
@@ -50,6 +52,30 @@ pub const MAX_ENERGY_WEIGHTS: usize = 10_000;
 
 /// `count` well-spaced weights of dimension `dim` from `seed`.
 pub fn energy_weights(dim: usize, count: usize, seed: u64) -> Result<Points, MetricError> {
+    // The optimisation costs ~0.4 s for 100 weights in 9-d and the result is
+    // a pure function of its arguments, so repeated evaluations (every
+    // periodic evaluation of a training run) reuse it.
+    type Cache = Mutex<HashMap<(usize, usize, u64), Points>>;
+    static CACHE: OnceLock<Cache> = OnceLock::new();
+    let cache = CACHE.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(hit) = cache
+        .lock()
+        .ok()
+        .and_then(|c| c.get(&(dim, count, seed)).cloned())
+    {
+        return Ok(hit);
+    }
+    let points = compute_energy_weights(dim, count, seed)?;
+    if let Ok(mut c) = cache.lock() {
+        if c.len() >= 64 {
+            c.clear(); // a bound, not an LRU: sets are few and cheap to redo
+        }
+        c.insert((dim, count, seed), points.clone());
+    }
+    Ok(points)
+}
+
+fn compute_energy_weights(dim: usize, count: usize, seed: u64) -> Result<Points, MetricError> {
     check_dim_count(dim, count)?;
     if count > MAX_ENERGY_WEIGHTS {
         return Err(MetricError::InvalidArgument(format!(
