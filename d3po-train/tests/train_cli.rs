@@ -44,6 +44,7 @@ fn train_writes_a_run_directory_that_eval_reads() {
         "eval.json",
         "front.csv",
         "front.svg",
+        "checkpoint.json",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
@@ -76,6 +77,109 @@ fn train_writes_a_run_directory_that_eval_reads() {
         .unwrap();
     assert_eq!(wrong.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&wrong.stderr).contains("29"));
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn resume_continues_a_run_from_its_checkpoint() {
+    let out = tmp_dir("resume");
+    let first = bin()
+        .args([
+            "train",
+            "--env",
+            "deep-sea-treasure-v0",
+            "--steps",
+            "1024",
+            "--seed",
+            "4",
+            "--quiet",
+            "--set",
+            "eval_prefs=4",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert!(out.join("checkpoint.json").is_file());
+    let resumed = bin()
+        .args([
+            "train",
+            "--env",
+            "deep-sea-treasure-v0",
+            "--steps",
+            "2048",
+            "--quiet",
+            "--resume",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    let lines: Vec<serde_json::Value> = std::fs::read_to_string(out.join("metrics.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let steps: Vec<u64> = lines.iter().map(|l| l["steps"].as_u64().unwrap()).collect();
+    let updates: Vec<u64> = lines
+        .iter()
+        .map(|l| l["update"].as_u64().unwrap())
+        .collect();
+    assert_eq!(steps, [512, 1024, 1536, 2048], "the log continues");
+    assert_eq!(updates, [1, 2, 3, 4]);
+    // The checkpoint keeps its hyper-parameters: overriding them is refused,
+    // and so is another env or a missing checkpoint.
+    let with_set = bin()
+        .args([
+            "train",
+            "--env",
+            "deep-sea-treasure-v0",
+            "--steps",
+            "4096",
+            "--set",
+            "lr=1",
+            "--resume",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(with_set.status.code(), Some(2));
+    let other_env = bin()
+        .args([
+            "train",
+            "--env",
+            "fruit-tree-v0",
+            "--steps",
+            "4096",
+            "--resume",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(other_env.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&other_env.stderr).contains("deep-sea-treasure-v0"));
+    let missing = bin()
+        .args([
+            "train",
+            "--env",
+            "fruit-tree-v0",
+            "--steps",
+            "4096",
+            "--resume",
+        ])
+        .arg(out.join("nope"))
+        .output()
+        .unwrap();
+    assert_eq!(missing.status.code(), Some(1));
     let _ = std::fs::remove_dir_all(&out);
 }
 

@@ -7,7 +7,7 @@ use rand::Rng;
 use rand_distr::StandardNormal;
 
 /// What the actor outputs.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Head {
     /// Gaussian mean of `dim` actions, with a state-independent log-std.
     Gaussian { dim: usize },
@@ -15,7 +15,7 @@ pub enum Head {
     Categorical { n: usize },
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Actor {
     pub mlp: Mlp,
     pub head: Head,
@@ -99,7 +99,7 @@ impl Actor {
     }
 }
 
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Critic {
     pub mlp: Mlp,
 }

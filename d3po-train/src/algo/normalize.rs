@@ -6,7 +6,7 @@ const EPS: f64 = 1e-8;
 
 /// Per-coordinate running mean and variance (Chan et al.'s parallel update,
 /// as Gymnasium's `RunningMeanStd`, starting from a tiny pseudo-count).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct RunningMeanStd {
     pub mean: Vec<f64>,
     pub var: Vec<f64>,
@@ -53,7 +53,7 @@ impl RunningMeanStd {
 }
 
 /// Per-objective reward scaling for `num_envs` parallel envs.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct RewardNormalizer {
     mode: RewardNorm,
     gamma: f64,

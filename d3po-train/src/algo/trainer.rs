@@ -69,6 +69,8 @@ pub struct Trainer {
     pub updates: u64,
     pub episodes: u64,
     started: Instant,
+    /// Steps already done when this process started (non-zero after a resume).
+    start_steps: u64,
     rollout_seconds: f64,
     update_seconds: f64,
 }
@@ -124,6 +126,7 @@ impl Trainer {
             updates: 0,
             episodes: 0,
             started: Instant::now(),
+            start_steps: 0,
             rollout_seconds: 0.0,
             update_seconds: 0.0,
         })
@@ -324,7 +327,7 @@ impl Trainer {
             update: self.updates,
             steps: self.steps,
             seconds,
-            steps_per_second: self.steps as f64 / seconds.max(1e-9),
+            steps_per_second: (self.steps - self.start_steps) as f64 / seconds.max(1e-9),
             rollout_seconds: self.rollout_seconds,
             update_seconds: self.update_seconds,
             episodes: self.episodes,
@@ -391,6 +394,11 @@ fn sample_preference(
 }
 
 impl Trainer {
+    /// Steps done by this process (excludes those before a resume).
+    pub fn steps_this_run(&self) -> u64 {
+        self.steps - self.start_steps
+    }
+
     /// Wall time since the trainer was built.
     pub fn elapsed_seconds(&self) -> f64 {
         self.started.elapsed().as_secs_f64()
@@ -399,5 +407,94 @@ impl Trainer {
     /// Seconds spent collecting rollouts and updating.
     pub fn split_seconds(&self) -> (f64, f64) {
         (self.rollout_seconds, self.update_seconds)
+    }
+}
+
+/// Everything needed to continue a run: networks, optimiser moments,
+/// normalisers, the random stream and each env's ω. Environments are not
+/// saved: a resumed run resets them (seed `seed + updates · 1000`) and so
+/// continues reproducibly, but not step-identical to an uninterrupted run.
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
+pub struct Checkpoint {
+    pub format: u32,
+    pub config: Config,
+    pub env_id: String,
+    /// The `KEY=VALUE` env options of the run.
+    pub env_options: Vec<String>,
+    pub seed: u64,
+    pub steps: u64,
+    pub updates: u64,
+    pub episodes: u64,
+    pub learner: Learner,
+    pub obs_rms: RunningMeanStd,
+    pub rewards: RewardNormalizer,
+    pub rng: ChaCha8Rng,
+    pub omega: Vec<f32>,
+}
+
+/// Version of [`Checkpoint`]'s layout.
+pub const CHECKPOINT_FORMAT: u32 = 1;
+
+impl Trainer {
+    /// The state to save; `env_options` are the run's option strings.
+    pub fn checkpoint(&self, env_options: &[String]) -> Checkpoint {
+        Checkpoint {
+            format: CHECKPOINT_FORMAT,
+            config: self.cfg.clone(),
+            env_id: self.run.env_id.clone(),
+            env_options: env_options.to_vec(),
+            seed: self.run.seed,
+            steps: self.steps,
+            updates: self.updates,
+            episodes: self.episodes,
+            learner: self.learner.clone(),
+            obs_rms: self.obs_rms.clone(),
+            rewards: self.rewards.clone(),
+            rng: self.rng.clone(),
+            omega: self.omega.clone(),
+        }
+    }
+
+    /// A trainer continuing `ckpt`; checks that the env still has the
+    /// dimensions the networks were built for.
+    pub fn resume(ckpt: Checkpoint) -> anyhow::Result<Self> {
+        ensure!(
+            ckpt.format == CHECKPOINT_FORMAT,
+            "checkpoint format {} (this build reads {CHECKPOINT_FORMAT})",
+            ckpt.format
+        );
+        let options = EnvOptions::parse(&ckpt.env_options)?;
+        let run = RunSpec {
+            env_id: ckpt.env_id.clone(),
+            env_options: options,
+            total_steps: 0,
+            seed: ckpt.seed,
+        };
+        let mut t = Trainer::new(ckpt.config.clone(), run)?;
+        let (od, d) = (t.spec.obs_dim(), t.spec.reward_dim());
+        ensure!(
+            ckpt.learner.actor.mlp.input_dim() == od + d
+                && ckpt.learner.critic.mlp.output_dim() == d
+                && ckpt.learner.actor.head == t.learner.actor.head
+                && ckpt.obs_rms.mean.len() == od
+                && ckpt.omega.len() == t.omega.len(),
+            "checkpoint does not fit {}: its networks take {} inputs for {} objectives, the env has {od} observations and {d} objectives",
+            ckpt.env_id,
+            ckpt.learner.actor.mlp.input_dim(),
+            ckpt.learner.critic.mlp.output_dim()
+        );
+        t.learner = ckpt.learner;
+        t.obs_rms = ckpt.obs_rms;
+        t.rewards = ckpt.rewards;
+        t.rng = ckpt.rng;
+        t.omega = ckpt.omega;
+        t.steps = ckpt.steps;
+        t.start_steps = ckpt.steps;
+        t.updates = ckpt.updates;
+        t.episodes = ckpt.episodes;
+        t.venv.reset(Some(
+            ckpt.seed.wrapping_add(ckpt.updates.wrapping_mul(1000)),
+        ))?;
+        Ok(t)
     }
 }

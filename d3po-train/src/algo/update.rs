@@ -36,6 +36,7 @@ pub struct UpdateStats {
 
 /// Actor, critic and their optimisers (separate Adams; the critic steps first
 /// in each minibatch, as in Alg. 1 and the authors' code).
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub struct Learner {
     pub actor: Actor,
     pub critic: Critic,
@@ -130,13 +131,18 @@ impl Learner {
         ] {
             *v /= n;
         }
-        stats.mean_std = self
+        // Mean σ of the Gaussian head; 0 for a categorical head (no std).
+        let stds: Vec<f64> = self
             .actor
             .log_std
             .iter()
             .map(|l| (*l as f64).exp())
-            .sum::<f64>()
-            / self.actor.log_std.len().max(1) as f64;
+            .collect();
+        stats.mean_std = if stds.is_empty() {
+            0.0
+        } else {
+            stds.iter().sum::<f64>() / stds.len() as f64
+        };
         stats
     }
 

@@ -7,11 +7,12 @@
 //! The run directory gets `config.json` (resolved, with the seed and env),
 //! `metrics.jsonl` (one line per update), `model.d3po` (final), `best.d3po`
 //! (best evaluation HV), `eval.json`, `front.csv` and `front.svg` (final
-//! evaluation), and with `eval_every > 0` also `eval_initial.json` (the untrained policy).
+//! evaluation), `checkpoint.json` (at every evaluation and at the end; `--resume DIR`
+//! continues from it), and with `eval_every > 0` also `eval_initial.json` (the untrained policy).
 
 use anyhow::{Context, bail};
 use clap::Args;
-use d3po_train::algo::trainer::{RunSpec, Trainer};
+use d3po_train::algo::trainer::{Checkpoint, RunSpec, Trainer};
 use d3po_train::algo::{Config, Preset};
 use d3po_train::env::EnvOptions;
 use d3po_train::eval::policy_eval::{EvalReport, Protocol};
@@ -50,6 +51,10 @@ pub struct TrainArgs {
     /// No progress lines on stderr.
     #[arg(long)]
     quiet: bool,
+    /// Continue the run saved in DIR/checkpoint.json up to `--steps` in total
+    /// (hyper-parameters, seed and env options come from the checkpoint).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["preset", "config", "overrides", "options"])]
+    resume: Option<PathBuf>,
 }
 
 /// Preset → TOML file → `--set` overrides → validated [`Config`]. A key the
@@ -104,41 +109,83 @@ pub fn resolve_config(
 
 /// Runs `train`.
 pub fn run(args: TrainArgs) -> anyhow::Result<()> {
-    let cfg = resolve_config(args.preset, args.config.as_deref(), &args.overrides)?;
-    let options = EnvOptions::parse(&args.options)?;
-    let out = args
-        .out
-        .unwrap_or_else(|| PathBuf::from(format!("runs/{}-s{}", args.env, args.seed)));
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let run = RunSpec {
-        env_id: args.env.clone(),
-        env_options: options,
-        total_steps: args.steps,
-        seed: args.seed,
+    let (mut trainer, out, env_options) = match &args.resume {
+        Some(dir) => {
+            let path = dir.join("checkpoint.json");
+            let text = std::fs::read_to_string(&path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let ckpt: Checkpoint = serde_json::from_str(&text)
+                .with_context(|| format!("parsing {}", path.display()))?;
+            if ckpt.env_id != args.env {
+                bail!(
+                    "{} is a run on {}, not {}",
+                    dir.display(),
+                    ckpt.env_id,
+                    args.env
+                );
+            }
+            let options = ckpt.env_options.clone();
+            let t = Trainer::resume(ckpt)?;
+            if !args.quiet {
+                eprintln!(
+                    "resuming {} at step {} (update {})",
+                    dir.display(),
+                    t.steps,
+                    t.updates
+                );
+            }
+            (t, args.out.clone().unwrap_or_else(|| dir.clone()), options)
+        }
+        None => {
+            let cfg = resolve_config(args.preset, args.config.as_deref(), &args.overrides)?;
+            let options = EnvOptions::parse(&args.options)?;
+            let out = args
+                .out
+                .clone()
+                .unwrap_or_else(|| PathBuf::from(format!("runs/{}-s{}", args.env, args.seed)));
+            let run = RunSpec {
+                env_id: args.env.clone(),
+                env_options: options,
+                total_steps: args.steps,
+                seed: args.seed,
+            };
+            (Trainer::new(cfg, run)?, out, args.options.clone())
+        }
     };
-    let mut trainer = Trainer::new(cfg.clone(), run)?;
-    let resolved = serde_json::json!({ "env": args.env, "options": args.options, "seed": args.seed, "steps": args.steps, "config": cfg });
+    let cfg = trainer.cfg.clone();
+    let seed = trainer.run.seed;
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let resolved = serde_json::json!({ "env": args.env, "options": env_options, "seed": seed, "steps": args.steps, "config": cfg });
     std::fs::write(
         out.join("config.json"),
         serde_json::to_string_pretty(&resolved)?,
     )?;
-    let mut log = std::io::BufWriter::new(std::fs::File::create(out.join("metrics.jsonl"))?);
-    let protocol = Protocol::paper(args.seed.wrapping_add(1_000_003));
-    let (mut best_hv, mut next_eval) = (f64::NEG_INFINITY, cfg.eval_every);
+    let log_file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(args.resume.is_some())
+        .write(true)
+        .truncate(args.resume.is_none())
+        .open(out.join("metrics.jsonl"))?;
+    let mut log = std::io::BufWriter::new(log_file);
+    let protocol = Protocol::paper(seed.wrapping_add(1_000_003));
+    let (mut best_hv, mut next_eval) = (
+        f64::NEG_INFINITY,
+        (trainer.steps / cfg.eval_every.max(1) + 1) * cfg.eval_every,
+    );
     let mut last_print = Instant::now();
     if !args.quiet {
         eprintln!(
             "training {} for {} steps (seed {}, {:?} preset, {:?}, batch {}), run dir {}",
             args.env,
             args.steps,
-            args.seed,
+            seed,
             cfg.preset,
             cfg.scalarization,
             cfg.batch_size(),
             out.display()
         );
     }
-    if cfg.eval_every > 0 {
+    if cfg.eval_every > 0 && args.resume.is_none() {
         // The untrained policy, the baseline the run should beat.
         let initial = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
         std::fs::write(
@@ -163,6 +210,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                 best_hv = report.metrics.hv.value;
                 std::fs::write(out.join("best.d3po"), trainer.export()?)?;
             }
+            save_checkpoint(&out, &trainer, &env_options)?;
         }
         serde_json::to_writer(&mut log, &line)?;
         writeln!(log)?;
@@ -189,6 +237,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         }
     }
     log.flush()?;
+    save_checkpoint(&out, &trainer, &env_options)?;
     let model = trainer.export()?;
     std::fs::write(out.join("model.d3po"), &model)?;
     let report = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
@@ -199,11 +248,12 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let m = &report.metrics;
     let seconds = trainer.elapsed_seconds().max(1e-9);
     let (rollout_s, update_s) = trainer.split_seconds();
+    let done_here = trainer.steps_this_run();
     eprintln!(
         "done: {} steps in {:.1} s ({:.0} steps/s; rollout {:.1} s, update {:.1} s). final HV {:.6} ({}), EU {:.6}, SP {:.6}, {} front points → {}",
         trainer.steps,
         seconds,
-        trainer.steps as f64 / seconds,
+        done_here as f64 / seconds,
         rollout_s,
         update_s,
         m.hv.value,
@@ -217,6 +267,16 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         m.cardinality,
         out.display()
     );
+    Ok(())
+}
+
+/// Writes `checkpoint.json` through a temporary file and a rename, so a crash
+/// mid-write never leaves a truncated checkpoint. Only called after an update
+/// passed the divergence check, so a diverged state is never saved.
+fn save_checkpoint(out: &Path, trainer: &Trainer, env_options: &[String]) -> anyhow::Result<()> {
+    let tmp = out.join("checkpoint.json.tmp");
+    std::fs::write(&tmp, serde_json::to_vec(&trainer.checkpoint(env_options))?)?;
+    std::fs::rename(&tmp, out.join("checkpoint.json")).context("saving checkpoint.json")?;
     Ok(())
 }
 

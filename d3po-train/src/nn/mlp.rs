@@ -6,7 +6,7 @@ use d3po_infer::fast_tanh;
 
 /// Layer sizes and one flat parameter vector. Layer `l` occupies
 /// `W_l` (`sizes[l] × sizes[l+1]`, input-major) followed by `b_l`.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Mlp {
     sizes: Vec<usize>,
     params: Vec<f32>,

@@ -4,7 +4,7 @@
 /// Adam with bias correction. `eps` defaults to 1e-5, the PPO convention
 /// (PyTorch's default 1e-8 makes the first steps of tiny-gradient
 /// parameters, such as the log-std, needlessly large).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Adam {
     pub lr: f32,
     pub beta1: f32,
