@@ -26,6 +26,8 @@ enum Command {
     Train(cli::train::TrainArgs),
     /// Evaluate a saved model (HV, EU, SP, front) with the paper's or the authors' protocol.
     Eval(cli::eval::EvalArgs),
+    /// Export a training checkpoint's actor as a d3po-infer model file.
+    Export(cli::export::ExportArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -35,6 +37,7 @@ fn main() -> std::process::ExitCode {
         Command::Metrics(args) => cli::metrics::run(args),
         Command::Train(args) => cli::train::run(args),
         Command::Eval(args) => cli::eval::run(args),
+        Command::Export(args) => cli::export::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -180,6 +180,24 @@ fn resume_continues_a_run_from_its_checkpoint() {
         .output()
         .unwrap();
     assert_eq!(missing.status.code(), Some(1));
+    // `export` turns the checkpoint into the same model the run wrote.
+    let exported = out.join("exported.d3po");
+    let export = bin()
+        .args(["export", "--checkpoint"])
+        .arg(&out)
+        .arg("--out")
+        .arg(&exported)
+        .output()
+        .unwrap();
+    assert!(
+        export.status.success(),
+        "{}",
+        String::from_utf8_lossy(&export.stderr)
+    );
+    assert_eq!(
+        std::fs::read(&exported).unwrap(),
+        std::fs::read(out.join("model.d3po")).unwrap()
+    );
     let _ = std::fs::remove_dir_all(&out);
 }
 

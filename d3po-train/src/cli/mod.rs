@@ -1,5 +1,6 @@
 //! One file per verb.
 pub mod env;
 pub mod eval;
+pub mod export;
 pub mod metrics;
 pub mod train;
