@@ -2,7 +2,7 @@
 //! exported model acts like the trainer's actor, and a seed reproduces a run.
 
 use d3po_train::algo::trainer::{RunSpec, Trainer};
-use d3po_train::algo::{Config, Preset, Scalarization};
+use d3po_train::algo::{ActionSquash, Config, Preset, Scalarization};
 use d3po_train::env::deep_sea_treasure::{DstMap, pareto_front};
 use d3po_train::env::{ActionSpace, EnvOptions};
 use d3po_train::eval::hypervolume::hypervolume;
@@ -74,45 +74,54 @@ fn fruit_tree_front_beats_any_single_leaf() {
 }
 
 /// d3po-infer running the exported file gives the trainer's deterministic
-/// action (mean clipped to the bounds) within f32 summation-order noise.
+/// action (mean clipped, or tanh-squashed, to the bounds) within f32
+/// summation-order and fast-tanh noise.
 #[test]
 fn exported_model_acts_like_the_trainer() {
-    let mut t = trainer("building-9d", 5, Config::preset(Preset::Paper));
-    train(&mut t, 1024);
-    let bytes = t.export().unwrap();
-    let mut storage = vec![0f32; bytes.len() / 4];
-    let policy = d3po_infer::Policy::from_bytes_into(&bytes, &mut storage).unwrap();
-    let spec = t.spec.clone();
-    let ActionSpace::Box(bounds) = &spec.action_space else {
-        panic!("building-9d is continuous")
-    };
-    let (od, d) = (spec.obs_dim(), spec.reward_dim());
-    let mut worst = 0.0f32;
-    for k in 0..20 {
-        let obs: Vec<f64> = (0..od)
-            .map(|i| 18.0 + ((i * 7 + k * 13) % 17) as f64 * 0.5)
-            .collect();
-        let mut omega: Vec<f32> = (0..d).map(|i| 1.0 + ((i + k) % 4) as f32).collect();
-        let sum: f32 = omega.iter().sum();
-        omega.iter_mut().for_each(|w| *w /= sum);
-        let mut norm = obs.clone();
-        t.obs_rms.normalize(&mut norm, t.cfg.clip_norm);
-        let x: Vec<f32> = norm
-            .iter()
-            .map(|&v| v as f32)
-            .chain(omega.iter().copied())
-            .collect();
-        let mut cache = Default::default();
-        let mean = t.learner.actor.forward(&x, 1, &mut cache).to_vec();
-        let obs32: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
-        let mut action = vec![0f32; policy.action_len()];
-        policy.act(&obs32, &omega, &mut action).unwrap();
-        for (j, (&a, &m)) in action.iter().zip(&mean).enumerate() {
-            let want = m.clamp(bounds.low[j] as f32, bounds.high[j] as f32);
-            worst = worst.max((a - want).abs());
+    for squash in [ActionSquash::Clip, ActionSquash::Tanh] {
+        let mut cfg = Config::preset(Preset::Paper);
+        cfg.action_squash = squash;
+        let mut t = trainer("building-9d", 5, cfg);
+        train(&mut t, 1024);
+        let bytes = t.export().unwrap();
+        let mut storage = vec![0f32; bytes.len() / 4];
+        let policy = d3po_infer::Policy::from_bytes_into(&bytes, &mut storage).unwrap();
+        let spec = t.spec.clone();
+        let ActionSpace::Box(bounds) = &spec.action_space else {
+            panic!("building-9d is continuous")
+        };
+        let (od, d) = (spec.obs_dim(), spec.reward_dim());
+        let mut worst = 0.0f64;
+        for k in 0..20 {
+            let obs: Vec<f64> = (0..od)
+                .map(|i| 18.0 + ((i * 7 + k * 13) % 17) as f64 * 0.5)
+                .collect();
+            let mut omega: Vec<f32> = (0..d).map(|i| 1.0 + ((i + k) % 4) as f32).collect();
+            let sum: f32 = omega.iter().sum();
+            omega.iter_mut().for_each(|w| *w /= sum);
+            let mut norm = obs.clone();
+            t.obs_rms.normalize(&mut norm, t.cfg.clip_norm);
+            let x: Vec<f32> = norm
+                .iter()
+                .map(|&v| v as f32)
+                .chain(omega.iter().copied())
+                .collect();
+            let mut cache = Default::default();
+            let mean = t.learner.actor.forward(&x, 1, &mut cache).to_vec();
+            let obs32: Vec<f32> = obs.iter().map(|&v| v as f32).collect();
+            let mut action = vec![0f32; policy.action_len()];
+            policy.act(&obs32, &omega, &mut action).unwrap();
+            for (j, (&a, &m)) in action.iter().zip(&mean).enumerate() {
+                let (lo, hi) = (bounds.low[j], bounds.high[j]);
+                let want = match squash {
+                    ActionSquash::Clip => (m as f64).clamp(lo, hi),
+                    ActionSquash::Tanh => lo + 0.5 * ((m as f64).tanh() + 1.0) * (hi - lo),
+                };
+                worst = worst.max((a as f64 - want).abs());
+            }
         }
+        assert!(worst < 1e-4, "{squash:?}: max |action difference| {worst}");
     }
-    assert!(worst < 1e-4, "max |action difference| {worst}");
 }
 
 /// Same seed and config → the same metrics log, value for value.

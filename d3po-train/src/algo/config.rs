@@ -29,6 +29,21 @@ pub enum RewardNorm {
     None,
 }
 
+/// How a Gaussian sample becomes an env action.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ActionSquash {
+    /// The sample goes to the env as is and the env clips it to its bounds
+    /// (CleanRL / the authors' code). The exported model clips its mean.
+    Clip,
+    /// `low + (tanh(u) + 1)/2 · (high − low)`: always inside the bounds, so
+    /// the mean cannot drift beyond them. PPO ratios, entropy and the
+    /// diversity KL are taken on the pre-squash sample u, where the tanh
+    /// Jacobian cancels (ratio) or does not change the value (KL). The
+    /// exported model applies the same squash to its mean.
+    Tanh,
+}
+
 /// Named starting points; every field can still be overridden.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
@@ -73,6 +88,9 @@ pub struct Config {
     /// Clip of normalised rewards (and of normalised observations).
     pub clip_norm: f64,
     pub norm_adv: bool,
+    /// Continuous actions: clip (default, as the paper's code) or tanh-squash.
+    #[serde(default = "default_squash")]
+    pub action_squash: ActionSquash,
     /// Dirichlet concentration of the training preferences (1 = uniform on the simplex).
     pub pref_concentration: f64,
     /// Evaluate every this many env steps (0: only at the end).
@@ -81,6 +99,10 @@ pub struct Config {
     pub eval_prefs: usize,
     /// Deterministic episodes per preference.
     pub eval_episodes: usize,
+}
+
+fn default_squash() -> ActionSquash {
+    ActionSquash::Clip
 }
 
 impl Config {
@@ -110,6 +132,7 @@ impl Config {
                 reward_norm: RewardNorm::Return,
                 clip_norm: 10.0,
                 norm_adv: true,
+                action_squash: ActionSquash::Clip,
                 pref_concentration: 1.0,
                 eval_every: 0,
                 eval_prefs: 32,

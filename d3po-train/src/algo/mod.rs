@@ -22,5 +22,5 @@ pub mod scalarize;
 pub mod trainer;
 pub mod update;
 
-pub use config::{Config, Preset, RewardNorm, Scalarization};
+pub use config::{ActionSquash, Config, Preset, RewardNorm, Scalarization};
 pub use update::{Learner, UpdateStats};

@@ -8,7 +8,7 @@
 
 use super::agent::{Actor, Critic, Head};
 use super::buffer::Rollout;
-use super::config::Config;
+use super::config::{ActionSquash, Config};
 use super::normalize::{RewardNormalizer, RunningMeanStd};
 use super::update::{Learner, UpdateStats};
 use crate::env::{ActionSpace, BatchActions, EnvOptions, EnvSpec, VectorEnv, make};
@@ -187,13 +187,19 @@ impl Trainer {
             self.roll.logp[rows.clone()].copy_from_slice(&logp);
             self.roll.omega[rows.start * d..rows.end * d].copy_from_slice(&self.omega);
 
-            // Step the envs (sampled actions go unclipped; continuous envs clip).
+            // Step the envs: the sample as is (the env clips), or tanh-squashed
+            // into the bounds; the rollout keeps the pre-squash sample.
             let batch = match self.learner.actor.head {
-                Head::Gaussian { .. } => {
-                    actions64
-                        .iter_mut()
-                        .zip(actions.iter())
-                        .for_each(|(a, &b)| *a = b as f64);
+                Head::Gaussian { dim } => {
+                    for (k, (a, &u)) in actions64.iter_mut().zip(actions.iter()).enumerate() {
+                        *a = match (self.cfg.action_squash, &self.spec.action_space) {
+                            (ActionSquash::Tanh, ActionSpace::Box(b)) => {
+                                let (lo, hi) = (b.low[k % dim], b.high[k % dim]);
+                                lo + 0.5 * ((u as f64).tanh() + 1.0) * (hi - lo)
+                            }
+                            _ => u as f64,
+                        };
+                    }
                     BatchActions::Continuous(&actions64)
                 }
                 Head::Categorical { .. } => {
@@ -341,7 +347,13 @@ impl Trainer {
     /// The current actor as a d3po-infer model file.
     pub fn export(&self) -> anyhow::Result<Vec<u8>> {
         let rms = self.cfg.norm_obs.then_some(&self.obs_rms);
-        export::encode(&self.learner.actor, rms, self.cfg.clip_norm, &self.spec)
+        export::encode(
+            &self.learner.actor,
+            rms,
+            self.cfg.clip_norm,
+            self.cfg.action_squash,
+            &self.spec,
+        )
     }
 
     /// Evaluates the exported model (what ships, run by d3po-infer) with

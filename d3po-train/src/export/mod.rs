@@ -2,9 +2,10 @@
 //!
 //! The trainer's parameter layout (per layer W input-major, then b) is the
 //! file's, so the network is copied as is; the observation normaliser is
-//! frozen into the header's mean/var, and continuous actions are clipped to
-//! the env's bounds (the env clips the same way during training).
+//! frozen into the header's mean/var, and continuous actions are squashed to
+//! the env's bounds the way training did (clip, or tanh; see `ActionSquash`).
 
+use crate::algo::ActionSquash;
 use crate::algo::agent::{Actor, Head};
 use crate::algo::normalize::RunningMeanStd;
 use crate::env::{ActionSpace, EnvSpec};
@@ -16,11 +17,13 @@ use d3po_infer::limits::MAX_HIDDEN_LAYERS;
 pub const OBS_EPSILON: f32 = 1e-8;
 
 /// Encodes `actor` for `spec`. `obs` is the frozen normaliser (None: the
-/// identity, no clip); `obs_clip` its clip.
+/// identity, no clip); `obs_clip` its clip; `squash` how the mean becomes an
+/// action (as in training).
 pub fn encode(
     actor: &Actor,
     obs: Option<&RunningMeanStd>,
     obs_clip: f64,
+    squash: ActionSquash,
     spec: &EnvSpec,
 ) -> anyhow::Result<Vec<u8>> {
     let obs_dim = spec.obs_dim();
@@ -43,7 +46,10 @@ pub fn encode(
     let action = match (&actor.head, &spec.action_space) {
         (Head::Gaussian { dim }, ActionSpace::Box(_)) => d3po_infer::ActionSpace::Continuous {
             dim: *dim as u32,
-            squash: Squash::Clip,
+            squash: match squash {
+                ActionSquash::Clip => Squash::Clip,
+                ActionSquash::Tanh => Squash::Tanh,
+            },
         },
         (Head::Categorical { n }, ActionSpace::Discrete { .. }) => {
             d3po_infer::ActionSpace::Discrete { n: *n as u32 }
