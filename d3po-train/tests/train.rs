@@ -73,6 +73,31 @@ fn fruit_tree_front_beats_any_single_leaf() {
     );
 }
 
+/// building-9d improves on its untrained ("do nothing") policy. Setting:
+/// tanh-squashed actions, 512 steps per env (minibatch 64), 501 760 steps,
+/// evaluation 16 energy ω × 1 episode with the paper's protocol. Measured
+/// when written (seed 21): HV 4.64e31 → 5.61e31, EU 3378 → 3403; longer runs
+/// then decline as the std shrinks and the approx-KL grows (see the issue
+/// note), which is why this checks the improvement at this budget.
+#[test]
+fn building_improves_on_the_untrained_policy() {
+    let mut cfg = Config::preset(Preset::Paper);
+    cfg.action_squash = ActionSquash::Tanh;
+    cfg.rollout_steps = 512;
+    let mut t = trainer("building-9d", 21, cfg);
+    let protocol = Protocol::paper(21u64.wrapping_add(1_000_003));
+    let before = t.evaluate(&protocol, 16, 1).unwrap().metrics;
+    train(&mut t, 501_760);
+    let after = t.evaluate(&protocol, 16, 1).unwrap().metrics;
+    assert!(
+        after.hv.value > 1.1 * before.hv.value,
+        "HV {:e} → {:e}",
+        before.hv.value,
+        after.hv.value
+    );
+    assert!(after.eu > before.eu, "EU {} → {}", before.eu, after.eu);
+}
+
 /// d3po-infer running the exported file gives the trainer's deterministic
 /// action (mean clipped, or tanh-squashed, to the bounds) within f32
 /// summation-order and fast-tanh noise.
