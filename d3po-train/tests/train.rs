@@ -176,6 +176,29 @@ fn a_seed_reproduces_the_run() {
     assert_ne!(a, c);
 }
 
+/// With `lr_anneal` the rate falls linearly with the steps done: the update
+/// after 512 of 2048 steps uses 3/4 of it, the one after 1536 a quarter.
+#[test]
+fn learning_rate_anneals_over_the_run() {
+    let mut cfg = Config::preset(Preset::Paper);
+    cfg.lr_anneal = true;
+    let run = RunSpec {
+        env_id: "deep-sea-treasure-v0".into(),
+        env_options: EnvOptions::default(),
+        total_steps: 2048,
+        seed: 1,
+    };
+    let mut t = Trainer::new(cfg, run).unwrap();
+    let mut rates = Vec::new();
+    for _ in 0..4 {
+        t.iterate().unwrap();
+        rates.push(t.learner.lr() / 3e-4);
+    }
+    for (got, want) in rates.iter().zip([1.0, 0.75, 0.5, 0.25]) {
+        assert!((got - want).abs() < 1e-6, "{rates:?}");
+    }
+}
+
 /// The ablations run: ES, MVS and no diversity on a discrete env.
 #[test]
 fn every_scalarization_trains_without_diverging() {

@@ -88,6 +88,10 @@ pub struct Config {
     /// Clip of normalised rewards (and of normalised observations).
     pub clip_norm: f64,
     pub norm_adv: bool,
+    /// Decay the learning rate linearly to 0 over the run's `--steps`
+    /// (CleanRL's `anneal_lr`; not in App. J, off in both presets).
+    #[serde(default)]
+    pub lr_anneal: bool,
     /// Continuous actions: clip (default, as the paper's code) or tanh-squash.
     #[serde(default = "default_squash")]
     pub action_squash: ActionSquash,
@@ -133,6 +137,7 @@ impl Config {
                 clip_norm: 10.0,
                 norm_adv: true,
                 action_squash: ActionSquash::Clip,
+                lr_anneal: false,
                 pref_concentration: 1.0,
                 eval_every: 0,
                 eval_prefs: 32,

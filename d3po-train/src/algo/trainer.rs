@@ -290,6 +290,10 @@ impl Trainer {
 
     /// One rollout and one update; returns the log line.
     pub fn iterate(&mut self) -> anyhow::Result<LogLine> {
+        if self.cfg.lr_anneal && self.run.total_steps > 0 {
+            let left = 1.0 - self.steps as f64 / self.run.total_steps as f64;
+            self.learner.set_lr(self.cfg.lr * left.clamp(0.0, 1.0));
+        }
         let t0 = Instant::now();
         let finished = self.collect()?;
         let t1 = Instant::now();

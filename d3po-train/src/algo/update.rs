@@ -73,6 +73,22 @@ impl Learner {
         }
     }
 
+    /// The actor's current learning rate (all three optimisers share it).
+    pub fn lr(&self) -> f64 {
+        self.actor_opt.lr as f64
+    }
+
+    /// Sets the learning rate of all three optimisers (annealing).
+    pub fn set_lr(&mut self, lr: f64) {
+        for opt in [
+            &mut self.actor_opt,
+            &mut self.log_std_opt,
+            &mut self.critic_opt,
+        ] {
+            opt.lr = lr as f32;
+        }
+    }
+
     pub fn update(&mut self, roll: &mut Rollout, cfg: &Config, rng: &mut impl Rng) -> UpdateStats {
         let d = roll.dim;
 

@@ -125,7 +125,8 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                 );
             }
             let options = ckpt.env_options.clone();
-            let t = Trainer::resume(ckpt)?;
+            let mut t = Trainer::resume(ckpt)?;
+            t.run.total_steps = args.steps; // annealing follows the new total
             if !args.quiet {
                 eprintln!(
                     "resuming {} at step {} (update {})",
