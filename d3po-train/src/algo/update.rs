@@ -247,55 +247,36 @@ impl Learner {
     ) -> ActorGradients {
         let rows = s.omega.len() / d;
         let k = self.actor.mlp.output_dim();
-        let out = self
-            .actor
-            .mlp
-            .forward(&s.x, rows, &mut s.actor_cache)
-            .to_vec();
-
-        // Ratio ρ_t = π(a_t|s_t,ω_t) / π_old(a_t|s_t,ω_t).
-        let logp = self.log_probs(&out, &s.actions);
-        let ratio: Vec<f64> = logp
-            .iter()
-            .zip(&s.logp_old)
-            .map(|(&l, &o)| (l - o as f64).exp())
-            .collect();
+        let (out, ratio) = self.forward_ratios(s, rows);
         let approx_kl = ratio.iter().map(|&r| (r - 1.0) - r.ln()).sum::<f64>() / rows as f64;
 
         // Surrogate: where ω meets the clip (ES, MVS or LSW).
         let sur = surrogate(cfg, &ratio, &s.adv, &s.omega, d);
 
         // ∂L/∂(network output) and ∂L/∂log σ, accumulated term by term.
-        let mut d_out = vec![0.0f32; rows * k];
-        let mut d_log_std = vec![0.0f32; self.actor.log_std.len()];
-        let mut entropy = 0.0;
-        let std = DiagStd::new(&self.actor.log_std);
-        for t in 0..rows {
-            // −J: ∂(−J)/∂log π_t = −(∂J/∂ρ_t) ρ_t.
-            let scale = -sur.d_ratio[t] * ratio[t];
-            let o = &out[t * k..(t + 1) * k];
-            let g = &mut d_out[t * k..(t + 1) * k];
-            match self.actor.head {
-                Head::Gaussian { dim } => {
-                    let a = &s.actions[t * dim..(t + 1) * dim];
-                    gaussian::log_prob_grad(a, o, &std, scale, g, &mut d_log_std);
-                }
-                Head::Categorical { n } => {
-                    let mut lp = vec![0.0; n];
+        // −J: ∂(−J)/∂log π_t = −(∂J/∂ρ_t) ρ_t.
+        let (mut d_out, mut d_log_std) =
+            self.log_prob_output_grads(&out, &s.actions, &sur.d_ratio, &ratio, -1.0);
+        // Entropy bonus −β H.
+        let entropy = match self.actor.head {
+            Head::Gaussian { .. } => {
+                // State-independent std: H = Σ_j log σ_j + const, ∂H/∂log σ_j = 1.
+                d_log_std
+                    .iter_mut()
+                    .for_each(|g| *g -= cfg.entropy_coef as f32);
+                gaussian::entropy(&self.actor.log_std)
+            }
+            Head::Categorical { n } => {
+                let mut lp = vec![0.0; n];
+                let mut h = 0.0;
+                for (o, g) in out.chunks_exact(k).zip(d_out.chunks_exact_mut(k)) {
                     categorical::log_softmax(o, &mut lp);
-                    categorical::log_prob_grad(&lp, s.actions[t] as usize, scale, g);
-                    entropy += categorical::entropy(&lp) / rows as f64;
+                    h += categorical::entropy(&lp) / rows as f64;
                     categorical::entropy_grad(&lp, -cfg.entropy_coef / rows as f64, g);
                 }
+                h
             }
-        }
-        if let Head::Gaussian { .. } = self.actor.head {
-            // State-independent std: H = Σ_j log σ_j + const, ∂H/∂log σ_j = 1.
-            entropy = gaussian::entropy(&self.actor.log_std);
-            d_log_std
-                .iter_mut()
-                .for_each(|g| *g -= cfg.entropy_coef as f32);
-        }
+        };
 
         // Diversity (Eq. 2) on a second forward pass with ω' = Π_Δ(ω + N(0, σ²)).
         let mut diversity_loss = 0.0;
@@ -426,6 +407,60 @@ impl Learner {
         }
     }
 
+    /// Actor forward pass on the minibatch (kept in `s.actor_cache` for the
+    /// backward pass) and the ratios ρ_t = π(a_t|s_t,ω_t) / π_old(a_t|s_t,ω_t).
+    fn forward_ratios(&self, s: &mut Scratch, rows: usize) -> (Vec<f32>, Vec<f64>) {
+        let out = self
+            .actor
+            .mlp
+            .forward(&s.x, rows, &mut s.actor_cache)
+            .to_vec();
+        let ratio = self
+            .log_probs(&out, &s.actions)
+            .iter()
+            .zip(&s.logp_old)
+            .map(|(&l, &o)| (l - o as f64).exp())
+            .collect();
+        (out, ratio)
+    }
+
+    /// Gradients with respect to the network outputs and the log-std of
+    /// `sign · Σ_t J(ρ_t)` for a surrogate with ∂J/∂ρ_t = `d_ratio[t]`:
+    /// through ρ = exp(log π − log π_old), ∂/∂log π_t = d_ratio[t] · ρ_t.
+    fn log_prob_output_grads(
+        &self,
+        out: &[f32],
+        actions: &[f32],
+        d_ratio: &[f64],
+        ratio: &[f64],
+        sign: f64,
+    ) -> (Vec<f32>, Vec<f32>) {
+        let k = self.actor.mlp.output_dim();
+        let mut d_out = vec![0.0f32; out.len()];
+        let mut d_log_std = vec![0.0f32; self.actor.log_std.len()];
+        let std = DiagStd::new(&self.actor.log_std);
+        let mut lp = Vec::new();
+        for (t, (o, g)) in out
+            .chunks_exact(k)
+            .zip(d_out.chunks_exact_mut(k))
+            .enumerate()
+        {
+            let scale = sign * d_ratio[t] * ratio[t];
+            match self.actor.head {
+                Head::Gaussian { dim } => {
+                    let a = &actions[t * dim..(t + 1) * dim];
+                    gaussian::log_prob_grad(a, o, &std, scale, g, &mut d_log_std);
+                }
+                Head::Categorical { n } => {
+                    lp.resize(n, 0.0);
+                    categorical::log_softmax(o, &mut lp);
+                    categorical::log_prob_grad(&lp, actions[t] as usize, scale, g);
+                }
+            }
+        }
+        (d_out, d_log_std)
+    }
+
     /// App. E: gradients of each objective's own clipped surrogate
     /// (normalised advantage, unweighted), pairwise cosine < 0 counted.
     fn gradient_conflict(&self, s: &mut Scratch, d: usize, cfg: &Config) -> f64 {
@@ -433,46 +468,15 @@ impl Learner {
             return 0.0;
         }
         let rows = s.omega.len() / d;
-        let k = self.actor.mlp.output_dim();
-        let out = self
-            .actor
-            .mlp
-            .forward(&s.x, rows, &mut s.actor_cache)
-            .to_vec();
-        let logp = self.log_probs(&out, &s.actions);
-        let ratio: Vec<f64> = logp
-            .iter()
-            .zip(&s.logp_old)
-            .map(|(&l, &o)| (l - o as f64).exp())
-            .collect();
+        let (out, ratio) = self.forward_ratios(s, rows);
         let mut grads = Vec::with_capacity(d);
         for i in 0..d {
             // Objective i alone: ω = e_i in the LSW surrogate.
             let mut one_hot = vec![0.0f32; rows * d];
             (0..rows).for_each(|t| one_hot[t * d + i] = 1.0);
             let sur = late_stage_weighting(&ratio, &s.adv, &one_hot, d, cfg.clip, true);
-            let mut d_out = vec![0.0f32; rows * k];
-            let mut d_log_std = vec![0.0f32; self.actor.log_std.len()];
-            let std = DiagStd::new(&self.actor.log_std);
-            for t in 0..rows {
-                let scale = sur.d_ratio[t] * ratio[t];
-                let (o, g) = (&out[t * k..(t + 1) * k], &mut d_out[t * k..(t + 1) * k]);
-                match self.actor.head {
-                    Head::Gaussian { dim } => gaussian::log_prob_grad(
-                        &s.actions[t * dim..(t + 1) * dim],
-                        o,
-                        &std,
-                        scale,
-                        g,
-                        &mut d_log_std,
-                    ),
-                    Head::Categorical { n } => {
-                        let mut lp = vec![0.0; n];
-                        categorical::log_softmax(o, &mut lp);
-                        categorical::log_prob_grad(&lp, s.actions[t] as usize, scale, g);
-                    }
-                }
-            }
+            let (d_out, d_log_std) =
+                self.log_prob_output_grads(&out, &s.actions, &sur.d_ratio, &ratio, 1.0);
             let mut g = vec![0.0; self.actor.mlp.params().len()];
             self.actor.mlp.backward(&mut s.actor_cache, &d_out, &mut g);
             g.extend_from_slice(&d_log_std);
