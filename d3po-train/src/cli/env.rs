@@ -2,6 +2,9 @@
 //!
 //! * `list`: registered ids on stdout, one per line; a table on stderr.
 //! * `describe ID [--option k=v]…`: the spec as JSON on stdout.
+//! * `bench ID --envs N --steps N --seed S`: steps a vector env with random
+//!   actions (no policy, no learning) and prints the rate as JSON: what the
+//!   trainer's env side can deliver (for Python envs, through the bridge).
 //! * `rollout ID --seed S [--option k=v]… (--actions FILE | --random) --steps N`:
 //!   CSV on stdout, one row per step. When an episode ends the env is reset
 //!   at once (seed `None`, continuing the seeded stream) and the row says so
@@ -13,7 +16,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use clap::{ArgGroup, Args, Subcommand};
-use d3po_train::env::{Action, ActionSpace, EnvError, EnvOptions, EnvSpec, MoEnv, ids, make};
+use d3po_train::env::{
+    Action, ActionSpace, BatchActions, EnvError, EnvOptions, EnvSpec, MoEnv, VectorEnv, gym, ids,
+    make,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -38,6 +44,26 @@ enum EnvCommand {
     },
     /// Step an environment and print one CSV row per step.
     Rollout(RolloutArgs),
+    /// Measure a vector env's stepping rate with random actions (JSON on stdout).
+    Bench(BenchArgs),
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// Environment id (see `env list`; Python ids go through the bridge).
+    id: String,
+    /// Envs stepped together (the trainer's num_envs).
+    #[arg(long, default_value_t = 4)]
+    envs: usize,
+    /// Vector steps × envs to time (after a warm-up of 1% of it).
+    #[arg(long, default_value_t = 100_000)]
+    steps: usize,
+    /// Seed of the resets and of the random actions.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Environment option KEY=VALUE (repeatable; `bridge_workers=N` for Python envs).
+    #[arg(long = "option", value_name = "KEY=VALUE")]
+    options: Vec<String>,
 }
 
 #[derive(Args)]
@@ -69,6 +95,7 @@ pub fn run(args: EnvArgs) -> anyhow::Result<()> {
         EnvCommand::List => list(),
         EnvCommand::Describe { id, options } => describe(&id, &options),
         EnvCommand::Rollout(r) => rollout(&r),
+        EnvCommand::Bench(b) => bench(&b),
     }
 }
 
@@ -122,12 +149,16 @@ fn list() -> anyhow::Result<()> {
     Ok(())
 }
 
-fn spec_json(spec: &EnvSpec) -> serde_json::Value {
+fn spec_json(spec: &EnvSpec, python: bool) -> serde_json::Value {
+    let note = if python {
+        "actions go to the Python env as given (MuJoCo clamps controls itself)"
+    } else {
+        "actions are clipped to [low, high]"
+    };
     let action = match &spec.action_space {
         ActionSpace::Discrete { n } => serde_json::json!({ "type": "discrete", "n": n }),
         ActionSpace::Box(b) => serde_json::json!({
-            "type": "box", "dim": b.dim(), "low": b.low, "high": b.high,
-            "note": "actions are clipped to [low, high]"
+            "type": "box", "dim": b.dim(), "low": b.low, "high": b.high, "note": note
         }),
     };
     serde_json::json!({
@@ -143,7 +174,7 @@ fn spec_json(spec: &EnvSpec) -> serde_json::Value {
 
 fn describe(id: &str, options: &[String]) -> anyhow::Result<()> {
     let env = make(id, parse_options(options)?)?;
-    let text = serde_json::to_string_pretty(&spec_json(env.spec()))?;
+    let text = serde_json::to_string_pretty(&spec_json(env.spec(), gym::python_id(id).is_some()))?;
     println!("{text}");
     Ok(())
 }
@@ -302,5 +333,55 @@ fn rollout(args: &RolloutArgs) -> anyhow::Result<()> {
         }
     }
     out.flush()?;
+    Ok(())
+}
+
+fn bench(args: &BenchArgs) -> anyhow::Result<()> {
+    if args.envs == 0 || args.steps == 0 {
+        bail!("--envs and --steps must be at least 1");
+    }
+    let options = parse_options(&args.options)?;
+    let mut venv = VectorEnv::make(&args.id, &options, args.envs, 1.0)?;
+    let spec = venv.spec().clone();
+    let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
+    venv.reset(Some(args.seed))?;
+    let (n, width) = (args.envs, spec.action_space.len());
+    let mut discrete = vec![0usize; n];
+    let mut continuous = vec![0.0f64; n * width];
+    let mut step = |venv: &mut VectorEnv, rng: &mut ChaCha8Rng| -> anyhow::Result<()> {
+        for i in 0..n {
+            match random_action(rng, &spec.action_space)? {
+                OwnedAction::Discrete(a) => discrete[i] = a,
+                OwnedAction::Continuous(v) => {
+                    continuous[i * width..(i + 1) * width].copy_from_slice(&v)
+                }
+            }
+        }
+        let actions = match spec.action_space {
+            ActionSpace::Discrete { .. } => BatchActions::Discrete(&discrete),
+            ActionSpace::Box(_) => BatchActions::Continuous(&continuous),
+        };
+        Ok(venv.step(actions)?)
+    };
+    let batches = args.steps.div_ceil(n);
+    for _ in 0..(batches / 100).max(1) {
+        step(&mut venv, &mut rng)?;
+    }
+    let started = std::time::Instant::now();
+    for _ in 0..batches {
+        step(&mut venv, &mut rng)?;
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    let steps = batches * n;
+    let report = serde_json::json!({
+        "id": args.id,
+        "envs": n,
+        "python_workers": venv.worker_pids().len(),
+        "steps": steps,
+        "seconds": seconds,
+        "steps_per_second": steps as f64 / seconds,
+        "episodes": venv.episodes_finished(),
+    });
+    println!("{}", serde_json::to_string(&report)?);
     Ok(())
 }

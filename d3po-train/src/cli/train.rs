@@ -200,8 +200,28 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             );
         }
     }
+    // The state after the last good update: saved if an update fails (a
+    // worker crash, a NaN observation, a diverged loss), so the run can be
+    // resumed and a diverged state is never written.
+    let mut last_good = trainer.checkpoint(&env_options);
     while trainer.steps < args.steps {
-        let mut line = trainer.iterate()?;
+        let mut line = match trainer.iterate() {
+            Ok(line) => line,
+            Err(e) => {
+                log.flush()?;
+                save_checkpoint(&out, &last_good)?;
+                return Err(e.context(format!(
+                    "training stopped at step {}; {} holds the state after update {} (step {}): \
+                     continue with --resume {}",
+                    trainer.steps,
+                    out.join("checkpoint.json").display(),
+                    last_good.updates,
+                    last_good.steps,
+                    out.display()
+                )));
+            }
+        };
+        last_good = trainer.checkpoint(&env_options);
         if cfg.eval_every > 0 && trainer.steps >= next_eval && trainer.steps < args.steps {
             next_eval += cfg.eval_every;
             let report = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
@@ -211,7 +231,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                 best_hv = report.metrics.hv.value;
                 std::fs::write(out.join("best.d3po"), trainer.export()?)?;
             }
-            save_checkpoint(&out, &trainer, &env_options)?;
+            save_checkpoint(&out, &trainer.checkpoint(&env_options))?;
         }
         serde_json::to_writer(&mut log, &line)?;
         writeln!(log)?;
@@ -238,7 +258,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         }
     }
     log.flush()?;
-    save_checkpoint(&out, &trainer, &env_options)?;
+    save_checkpoint(&out, &trainer.checkpoint(&env_options))?;
     let model = trainer.export()?;
     std::fs::write(out.join("model.d3po"), &model)?;
     let report = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
@@ -272,11 +292,11 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
 }
 
 /// Writes `checkpoint.json` through a temporary file and a rename, so a crash
-/// mid-write never leaves a truncated checkpoint. Only called after an update
-/// passed the divergence check, so a diverged state is never saved.
-fn save_checkpoint(out: &Path, trainer: &Trainer, env_options: &[String]) -> anyhow::Result<()> {
+/// mid-write never leaves a truncated checkpoint. Only given states after an update
+/// that passed the divergence check, so a diverged state is never saved.
+fn save_checkpoint(out: &Path, checkpoint: &Checkpoint) -> anyhow::Result<()> {
     let tmp = out.join("checkpoint.json.tmp");
-    std::fs::write(&tmp, serde_json::to_vec(&trainer.checkpoint(env_options))?)?;
+    std::fs::write(&tmp, serde_json::to_vec(checkpoint)?)?;
     std::fs::rename(&tmp, out.join("checkpoint.json")).context("saving checkpoint.json")?;
     Ok(())
 }

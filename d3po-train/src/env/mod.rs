@@ -21,6 +21,7 @@ mod checks;
 pub mod deep_sea_treasure;
 pub mod fruit_tree;
 mod fruit_tree_data;
+pub mod gym;
 pub mod minecart;
 pub mod minecart_front;
 pub mod mountain_car;
@@ -181,7 +182,9 @@ impl fmt::Display for EnvError {
             EnvError::UnknownId { id, known } => {
                 write!(
                     f,
-                    "unknown environment id '{id}'; known ids: {}",
+                    "unknown environment id '{id}': no native env has it (native ids: {}) and \
+                     Gymnasium / MO-Gymnasium do not register it (the Python bridge; \
+                     `scripts/setup-python.sh` installs it)",
                     known.join(", ")
                 )
             }

@@ -32,6 +32,12 @@ impl EnvOptions {
     }
 
     /// Adds an option (builder style).
+    /// The remaining pairs, in order (for envs that pass them on, like the
+    /// Python bridge's `gym.make` keyword arguments).
+    pub fn into_pairs(self) -> Vec<(String, String)> {
+        self.pairs
+    }
+
     pub fn with(mut self, key: &str, value: impl ToString) -> Self {
         self.pairs.push((key.to_string(), value.to_string()));
         self

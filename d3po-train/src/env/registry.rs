@@ -94,7 +94,19 @@ fn unknown(id: &str) -> EnvError {
 }
 
 /// Builds the environment `id` with its registered episode limit.
-pub fn make(id: &str, mut options: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+///
+/// Ids no native env has (and `gym:ID`) go to the Python bridge
+/// ([`super::gym`]); a plain unknown id with no usable Python is
+/// [`EnvError::UnknownId`].
+pub fn make(id: &str, options: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+    if let Some(python_id) = super::gym::python_id(id) {
+        return Ok(Box::new(super::gym::GymEnv::new(python_id, options)?));
+    }
+    make_native(id, options)
+}
+
+/// Builds the native environment `id` (no Python fall-through).
+pub fn make_native(id: &str, mut options: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
     let entry = ENTRIES
         .iter()
         .find(|e| e.id == id)
@@ -121,7 +133,7 @@ mod tests {
 
     #[test]
     fn unknown_ids_list_the_known_ones() {
-        match make("nope-v0", EnvOptions::new()) {
+        match make_native("nope-v0", EnvOptions::new()) {
             Err(EnvError::UnknownId { id, known }) => {
                 assert_eq!(id, "nope-v0");
                 assert!(known.iter().any(|k| k == "deep-sea-treasure-v0"));

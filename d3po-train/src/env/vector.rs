@@ -7,6 +7,7 @@
 //! [`VectorEnv::final_obs`] so a trainer can bootstrap a truncated episode.
 //! Buffers are allocated once; a step allocates nothing.
 
+use super::gym::{self, GymPool, StepBuffers};
 use super::{Action, ActionSpace, EnvError, EnvOptions, EnvSpec, MoEnv, registry};
 
 /// The actions of one batch step.
@@ -32,9 +33,18 @@ pub struct EpisodeStats<'a> {
     pub len: usize,
 }
 
+/// Who simulates the envs.
+enum Backend {
+    /// Native envs, stepped in turn on this thread.
+    Native(Vec<Box<dyn MoEnv>>),
+    /// Python workers ([`gym`]), stepped in parallel; they auto-reset.
+    Gym(Box<GymPool>),
+}
+
 /// A batch of environments with the same spec.
 pub struct VectorEnv {
-    envs: Vec<Box<dyn MoEnv>>,
+    envs: Backend,
+    num_envs: usize,
     spec: EnvSpec,
     gamma: f64,
     obs_dim: usize,
@@ -65,12 +75,6 @@ impl VectorEnv {
             return Err(EnvError::Other("vector env needs at least one env".into()));
         };
         let spec = first.spec().clone();
-        if !(0.0..=1.0).contains(&gamma) {
-            return Err(EnvError::BadOption {
-                env: spec.id,
-                message: format!("gamma={gamma}: must be in [0, 1]"),
-            });
-        }
         for (i, e) in envs.iter().enumerate() {
             let s = e.spec();
             if s.obs_space != spec.obs_space
@@ -84,9 +88,20 @@ impl VectorEnv {
             }
         }
         let n = envs.len();
+        Self::with_backend(Backend::Native(envs), n, spec, gamma)
+    }
+
+    fn with_backend(envs: Backend, n: usize, spec: EnvSpec, gamma: f64) -> Result<Self, EnvError> {
+        if !(0.0..=1.0).contains(&gamma) {
+            return Err(EnvError::BadOption {
+                env: spec.id,
+                message: format!("gamma={gamma}: must be in [0, 1]"),
+            });
+        }
         let (od, rd) = (spec.obs_dim(), spec.reward_dim());
         Ok(VectorEnv {
             envs,
+            num_envs: n,
             gamma,
             obs_dim: od,
             reward_dim: rd,
@@ -108,8 +123,14 @@ impl VectorEnv {
         })
     }
 
-    /// `n` copies of registry env `id`, each built with `options`.
+    /// `n` copies of registry env `id`, each built with `options`. Python
+    /// ids ([`gym::python_id`]) get one pool of workers for all `n`.
     pub fn make(id: &str, options: &EnvOptions, n: usize, gamma: f64) -> Result<Self, EnvError> {
+        if let Some(python_id) = gym::python_id(id) {
+            let pool = GymPool::spawn(python_id, options.clone(), n, true)?;
+            let spec = pool.spec().clone();
+            return Self::with_backend(Backend::Gym(Box::new(pool)), n, spec, gamma);
+        }
         let envs = (0..n)
             .map(|_| registry::make(id, options.clone()))
             .collect::<Result<Vec<_>, _>>()?;
@@ -118,7 +139,15 @@ impl VectorEnv {
 
     /// Number of envs.
     pub fn num_envs(&self) -> usize {
-        self.envs.len()
+        self.num_envs
+    }
+
+    /// Process ids of the Python workers (empty for native envs).
+    pub fn worker_pids(&self) -> Vec<u32> {
+        match &self.envs {
+            Backend::Native(_) => Vec::new(),
+            Backend::Gym(pool) => pool.worker_pids(),
+        }
     }
 
     /// The common spec (of env 0).
@@ -136,9 +165,17 @@ impl VectorEnv {
     pub fn reset(&mut self, seed: Option<u64>) -> Result<&[f64], EnvError> {
         self.ready = false;
         let od = self.obs_dim;
-        for (i, env) in self.envs.iter_mut().enumerate() {
-            let s = seed.map(|s| s.wrapping_add(i as u64));
-            env.reset(s, &mut self.obs[i * od..(i + 1) * od])?;
+        let seed_of = |i: usize| seed.map(|s| s.wrapping_add(i as u64));
+        match &mut self.envs {
+            Backend::Native(envs) => {
+                for (i, env) in envs.iter_mut().enumerate() {
+                    env.reset(seed_of(i), &mut self.obs[i * od..(i + 1) * od])?;
+                }
+            }
+            Backend::Gym(pool) => {
+                let seeds: Vec<_> = (0..self.num_envs).map(seed_of).collect();
+                pool.reset(&seeds, &mut self.obs)?;
+            }
         }
         self.run_return.fill(0.0);
         self.run_disc_return.fill(0.0);
@@ -153,7 +190,7 @@ impl VectorEnv {
     /// Rejects a batch that does not fit before any env moves, so a bad
     /// action leaves every env where it was.
     fn check_actions(&self, actions: BatchActions<'_>) -> Result<(), EnvError> {
-        let n = self.envs.len();
+        let n = self.num_envs;
         let bad = |message: String| EnvError::BadAction {
             env: self.spec.id.clone(),
             message,
@@ -204,19 +241,41 @@ impl VectorEnv {
         self.ready = false;
         let (od, rd) = (self.obs_dim, self.reward_dim);
         let act_dim = self.spec.action_space.len();
-        for (i, env) in self.envs.iter_mut().enumerate() {
-            let action = match actions {
-                BatchActions::Discrete(a) => Action::Discrete(a[i]),
-                BatchActions::Continuous(v) => {
-                    Action::Continuous(&v[i * act_dim..(i + 1) * act_dim])
+        match &mut self.envs {
+            Backend::Native(envs) => {
+                for (i, env) in envs.iter_mut().enumerate() {
+                    let action = match actions {
+                        BatchActions::Discrete(a) => Action::Discrete(a[i]),
+                        BatchActions::Continuous(v) => {
+                            Action::Continuous(&v[i * act_dim..(i + 1) * act_dim])
+                        }
+                    };
+                    let obs = &mut self.obs[i * od..(i + 1) * od];
+                    let reward = &mut self.rewards[i * rd..(i + 1) * rd];
+                    let info = env.step(action, obs, reward)?;
+                    self.terminated[i] = info.terminated;
+                    self.truncated[i] = info.truncated;
+                    if info.done() {
+                        self.final_obs[i * od..(i + 1) * od].copy_from_slice(obs);
+                        env.reset(None, obs)?;
+                    }
                 }
-            };
-            let obs = &mut self.obs[i * od..(i + 1) * od];
-            let reward = &mut self.rewards[i * rd..(i + 1) * rd];
-            let info = env.step(action, obs, reward)?;
-            self.terminated[i] = info.terminated;
-            self.truncated[i] = info.truncated;
+            }
+            Backend::Gym(pool) => pool.step(
+                actions,
+                StepBuffers {
+                    obs: &mut self.obs,
+                    rewards: &mut self.rewards,
+                    terminated: &mut self.terminated,
+                    truncated: &mut self.truncated,
+                    final_obs: &mut self.final_obs,
+                },
+            )?,
+        }
 
+        // Episode statistics (MORecordEpisodeStatistics).
+        for i in 0..self.num_envs {
+            let reward = &self.rewards[i * rd..(i + 1) * rd];
             let discount = self.run_discount[i];
             let ret = &mut self.run_return[i * rd..(i + 1) * rd];
             let disc = &mut self.run_disc_return[i * rd..(i + 1) * rd];
@@ -227,7 +286,7 @@ impl VectorEnv {
             self.run_discount[i] = discount * self.gamma;
             self.run_len[i] += 1;
 
-            if info.done() {
+            if self.terminated[i] || self.truncated[i] {
                 self.last_return[i * rd..(i + 1) * rd].copy_from_slice(ret);
                 self.last_disc_return[i * rd..(i + 1) * rd].copy_from_slice(disc);
                 self.last_len[i] = self.run_len[i];
@@ -236,8 +295,6 @@ impl VectorEnv {
                 disc.fill(0.0);
                 self.run_discount[i] = 1.0;
                 self.run_len[i] = 0;
-                self.final_obs[i * od..(i + 1) * od].copy_from_slice(obs);
-                env.reset(None, obs)?;
             }
         }
         self.ready = true;
@@ -279,7 +336,7 @@ impl VectorEnv {
     /// Statistics of the episodes that ended in the last step, by env index.
     pub fn finished(&self) -> impl Iterator<Item = EpisodeStats<'_>> {
         let rd = self.reward_dim;
-        (0..self.envs.len())
+        (0..self.num_envs)
             .filter(|&i| self.done(i))
             .map(move |i| EpisodeStats {
                 env: i,

@@ -1,0 +1,352 @@
+//! A pool of Python workers hosting `num_envs` copies of one Gymnasium env,
+//! stepped together: every worker gets its actions first, then every answer
+//! is read, so the workers simulate in parallel (one process per core).
+
+use std::time::Duration;
+
+use super::process::{Worker, WorkerFault};
+use super::protocol::{Hello, Shape, read_f64s};
+use super::python::{self, SETUP_HINT};
+use crate::env::{BatchActions, EnvError, EnvOptions, EnvSpec};
+
+/// Bridge settings taken from the env options (the rest go to `gym.make`).
+#[derive(Clone, Debug)]
+pub struct BridgeOptions {
+    /// Worker processes (default: one per core, at most one per env).
+    pub workers: Option<usize>,
+    /// Deadline for one step of all of a worker's envs (`bridge_timeout`, seconds).
+    pub timeout: Duration,
+    /// Deadline for start-up: imports and `gym.make` (`bridge_start_timeout`).
+    pub start_timeout: Duration,
+    /// `max_episode_steps` for `gym.make` (`none`: no limit; absent: the registered one).
+    pub max_episode_steps: Option<Option<usize>>,
+    /// Remaining `key=value` pairs, passed to `gym.make` as keyword arguments.
+    pub kwargs: serde_json::Map<String, serde_json::Value>,
+}
+
+impl BridgeOptions {
+    /// Splits `options` for env `id`.
+    pub fn from_options(id: &str, mut options: EnvOptions) -> Result<Self, EnvError> {
+        let workers = options.take(id, "bridge_workers", |v| {
+            v.parse::<usize>().ok().filter(|&n| n > 0)
+        })?;
+        let secs = |v: &str| v.parse::<f64>().ok().filter(|x| x.is_finite() && *x > 0.0);
+        let timeout = options.take(id, "bridge_timeout", secs)?.unwrap_or(10.0);
+        let start = options
+            .take(id, "bridge_start_timeout", secs)?
+            .unwrap_or(60.0);
+        let max_episode_steps = options.take(id, "max_episode_steps", |v| match v {
+            "none" => Some(None),
+            _ => v.parse::<usize>().ok().filter(|&n| n > 0).map(Some),
+        })?;
+        let kwargs = options
+            .into_pairs()
+            .into_iter()
+            .map(|(k, v)| {
+                // Numbers, booleans and JSON literals keep their type; the rest is a string.
+                let value = serde_json::from_str(&v).unwrap_or(serde_json::Value::String(v));
+                (k, value)
+            })
+            .collect();
+        Ok(BridgeOptions {
+            workers,
+            timeout: Duration::from_secs_f64(timeout),
+            start_timeout: Duration::from_secs_f64(start),
+            max_episode_steps,
+            kwargs,
+        })
+    }
+}
+
+/// `num_envs` Python envs in worker processes.
+pub struct GymPool {
+    /// (worker, number of envs it hosts), envs numbered contiguously.
+    workers: Vec<(Worker, usize)>,
+    spec: EnvSpec,
+    shape: Shape,
+    versions: serde_json::Map<String, serde_json::Value>,
+    frame: Vec<u8>,
+    answer: Vec<u8>,
+}
+
+fn fault(id: &str, worker: usize, what: &str, f: WorkerFault) -> EnvError {
+    EnvError::Other(match f {
+        WorkerFault::Python(tb) => {
+            if tb.lines().rev().any(|l| l.contains("UNKNOWN_ID ")) {
+                return EnvError::UnknownId {
+                    id: id.to_string(),
+                    known: crate::env::registry::ids()
+                        .into_iter()
+                        .map(String::from)
+                        .collect(),
+                };
+            } else if tb.contains("ModuleNotFoundError") || tb.contains("ImportError") {
+                let last = tb.lines().last().unwrap_or_default();
+                format!(
+                    "{}the Python bridge cannot import what it needs ({last}): {SETUP_HINT}",
+                    not_native(id)
+                )
+            } else {
+                format!("{id}: Python worker {worker} failed in {what}:\n{tb}")
+            }
+        }
+        WorkerFault::Died(tail) => {
+            format!("{id}: Python worker {worker} died during {what}\n{tail}")
+        }
+        WorkerFault::Timeout(t) => format!(
+            "{id}: Python worker {worker} did not answer {what} within {:.1} s (hung?); \
+             raise bridge_timeout=SECONDS if the env is that slow",
+            t.as_secs_f64()
+        ),
+        WorkerFault::Io(e) => format!("{id}: pipe to Python worker {worker} failed in {what}: {e}"),
+    })
+}
+
+/// The start of a set-up error: for an id no native env has, say so first
+/// (it may be a typo rather than a missing package).
+fn not_native(id: &str) -> String {
+    if crate::env::registry::registered_limit(id).is_none() {
+        format!(
+            "'{id}' is not a native env (native ids: {}), and as a Python env: ",
+            crate::env::registry::ids().join(", ")
+        )
+    } else {
+        format!("{id}: ")
+    }
+}
+
+impl GymPool {
+    /// Starts the workers for `num_envs` envs of `id`. With `autoreset`, a
+    /// worker resets an env in the step that ends its episode and returns the
+    /// final observation separately (the vector env's semantics); without,
+    /// stepping an ended env is the caller's error (single-env semantics).
+    pub fn spawn(
+        id: &str,
+        options: EnvOptions,
+        num_envs: usize,
+        autoreset: bool,
+    ) -> Result<Self, EnvError> {
+        if num_envs == 0 {
+            return Err(EnvError::Other(format!(
+                "{id}: zero environments asked for"
+            )));
+        }
+        let opts = BridgeOptions::from_options(id, options)?;
+        let python =
+            python::find().map_err(|e| EnvError::Other(format!("{}{e}", not_native(id))))?;
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let w = opts.workers.unwrap_or(cores).clamp(1, num_envs);
+        let mut kwargs = opts.kwargs.clone();
+        if let Some(limit) = opts.max_episode_steps {
+            kwargs.insert("max_episode_steps".into(), serde_json::json!(limit));
+        }
+        let mut workers = Vec::with_capacity(w);
+        for i in 0..w {
+            let k = num_envs / w + usize::from(i < num_envs % w);
+            let config = serde_json::json!({ "id": id, "count": k, "kwargs": kwargs, "autoreset": autoreset });
+            let worker =
+                Worker::spawn(&python, &config.to_string(), opts.start_timeout).map_err(|e| {
+                    EnvError::Other(format!(
+                        "{id}: cannot start {} ({}): {e}; {SETUP_HINT}",
+                        python.path.display(),
+                        python.origin
+                    ))
+                })?;
+            workers.push((worker, k));
+        }
+        // Every worker builds its envs in parallel; read the hellos afterwards.
+        let mut hello: Option<Hello> = None;
+        for (i, (worker, _)) in workers.iter_mut().enumerate() {
+            let bytes = worker
+                .recv_sized()
+                .map_err(|f| fault(id, i, "start-up", f))?;
+            let h: Hello = serde_json::from_slice(&bytes)
+                .map_err(|e| EnvError::Other(format!("{id}: bad hello from worker {i}: {e}")))?;
+            worker.timeout = opts.timeout;
+            hello.get_or_insert(h);
+        }
+        let hello = hello.ok_or_else(|| EnvError::Other(format!("{id}: no worker")))?;
+        let spec = hello
+            .to_spec(id, hello.max_episode_steps)
+            .map_err(EnvError::Other)?;
+        let shape = Shape::of(&spec);
+        Ok(GymPool {
+            workers,
+            spec,
+            shape,
+            versions: hello.versions,
+            frame: Vec::new(),
+            answer: Vec::new(),
+        })
+    }
+
+    /// The env's spec.
+    pub fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    /// Python and package versions the workers run.
+    pub fn versions(&self) -> &serde_json::Map<String, serde_json::Value> {
+        &self.versions
+    }
+
+    /// Total number of envs.
+    pub fn num_envs(&self) -> usize {
+        self.workers.iter().map(|(_, k)| k).sum()
+    }
+
+    /// Process ids of the workers.
+    pub fn worker_pids(&self) -> Vec<u32> {
+        self.workers.iter().map(|(w, _)| w.pid()).collect()
+    }
+
+    /// Resets env `i` with `seeds[i]`; writes `num_envs × obs` observations.
+    pub fn reset(&mut self, seeds: &[Option<u64>], obs: &mut [f64]) -> Result<(), EnvError> {
+        let od = self.shape.obs;
+        let mut first = 0;
+        for (i, (worker, k)) in self.workers.iter_mut().enumerate() {
+            self.frame.clear();
+            self.frame.push(b'R');
+            for s in &seeds[first..first + *k] {
+                self.frame.push(u8::from(s.is_some()));
+                self.frame.extend_from_slice(&s.unwrap_or(0).to_le_bytes());
+            }
+            worker
+                .send(&self.frame)
+                .map_err(|f| fault(&self.spec.id, i, "reset", f))?;
+            first += *k;
+        }
+        let mut first = 0;
+        for (i, (worker, k)) in self.workers.iter_mut().enumerate() {
+            self.answer.resize(8 * *k * od, 0);
+            worker
+                .recv(&mut self.answer)
+                .map_err(|f| fault(&self.spec.id, i, "reset", f))?;
+            read_f64s(&self.answer, &mut obs[first * od..(first + *k) * od]);
+            first += *k;
+        }
+        check_finite(&self.spec.id, "observation", od, obs)
+    }
+
+    /// Steps every env. Outputs are `num_envs`-major like
+    /// [`crate::env::VectorEnv`]'s buffers; `final_obs` rows are written
+    /// for envs that ended (with autoreset).
+    pub fn step(
+        &mut self,
+        actions: BatchActions<'_>,
+        out: StepBuffers<'_>,
+    ) -> Result<(), EnvError> {
+        let Shape {
+            obs: od,
+            reward: rd,
+            action: ad,
+            ..
+        } = self.shape;
+        let mut first = 0;
+        for (i, (worker, k)) in self.workers.iter_mut().enumerate() {
+            self.frame.clear();
+            self.frame.push(b'S');
+            match actions {
+                BatchActions::Discrete(a) => {
+                    for &x in &a[first..first + *k] {
+                        self.frame.extend_from_slice(&(x as i64).to_le_bytes());
+                    }
+                }
+                BatchActions::Continuous(v) => {
+                    for &x in &v[first * ad..(first + *k) * ad] {
+                        self.frame.extend_from_slice(&x.to_le_bytes());
+                    }
+                }
+            }
+            worker
+                .send(&self.frame)
+                .map_err(|f| fault(&self.spec.id, i, "step", f))?;
+            first += *k;
+        }
+        let mut first = 0;
+        for (i, (worker, k)) in self.workers.iter_mut().enumerate() {
+            let k = *k;
+            self.answer.resize(self.shape.step_answer_len(k), 0);
+            worker
+                .recv(&mut self.answer)
+                .map_err(|f| fault(&self.spec.id, i, "step", f))?;
+            let (o, rest) = self.answer.split_at(8 * k * od);
+            let (r, rest) = rest.split_at(8 * k * rd);
+            let (flags, fin) = rest.split_at(2 * k);
+            read_f64s(o, &mut out.obs[first * od..(first + k) * od]);
+            read_f64s(r, &mut out.rewards[first * rd..(first + k) * rd]);
+            for j in 0..k {
+                out.terminated[first + j] = flags[2 * j] != 0;
+                out.truncated[first + j] = flags[2 * j + 1] != 0;
+            }
+            read_f64s(fin, &mut out.final_obs[first * od..(first + k) * od]);
+            first += k;
+        }
+        check_finite(&self.spec.id, "observation", od, out.obs)?;
+        check_finite(&self.spec.id, "final observation", od, out.final_obs)?;
+        check_finite(&self.spec.id, "reward", rd, out.rewards)
+    }
+}
+
+/// Where a batch step writes.
+pub struct StepBuffers<'a> {
+    pub obs: &'a mut [f64],
+    pub rewards: &'a mut [f64],
+    pub terminated: &'a mut [bool],
+    pub truncated: &'a mut [bool],
+    pub final_obs: &'a mut [f64],
+}
+
+/// NaN or ±∞ from Python is an error naming the env (and the copy).
+fn check_finite(id: &str, what: &str, width: usize, values: &[f64]) -> Result<(), EnvError> {
+    match values.iter().position(|x| !x.is_finite()) {
+        None => Ok(()),
+        Some(p) => Err(EnvError::Other(format!(
+            "{id} (env {}) returned a non-finite {what}: component {} is {}",
+            p / width.max(1),
+            p % width.max(1),
+            values[p]
+        ))),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn non_finite_values_name_env_and_component() {
+        assert!(check_finite("e", "observation", 3, &[0.0, 1.0, 2.0, 3.0]).is_ok());
+        let err = check_finite("my-env", "observation", 3, &[0.0, 1.0, 2.0, 3.0, f64::NAN])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("my-env (env 1)") && err.contains("component 1 is NaN"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn bridge_options_are_split_from_gym_kwargs() {
+        let o = EnvOptions::new()
+            .with("bridge_workers", 3)
+            .with("bridge_timeout", 2.5)
+            .with("max_episode_steps", 50)
+            .with("forward_reward_weight", 2)
+            .with("xml_file", "hopper.xml")
+            .with("flag", "true");
+        let b = BridgeOptions::from_options("x", o).unwrap();
+        assert_eq!(b.workers, Some(3));
+        assert_eq!(b.timeout, Duration::from_secs_f64(2.5));
+        assert_eq!(b.max_episode_steps, Some(Some(50)));
+        assert_eq!(b.kwargs["forward_reward_weight"], serde_json::json!(2));
+        assert_eq!(b.kwargs["xml_file"], serde_json::json!("hopper.xml"));
+        assert_eq!(b.kwargs["flag"], serde_json::json!(true));
+        assert!(
+            BridgeOptions::from_options("x", EnvOptions::new().with("bridge_workers", 0)).is_err()
+        );
+        assert!(
+            BridgeOptions::from_options("x", EnvOptions::new().with("bridge_timeout", -1)).is_err()
+        );
+    }
+}

@@ -1,0 +1,194 @@
+//! One Python worker process: spawn, framed I/O with deadlines, and a clean
+//! end (no zombies).
+//!
+//! The worker's stderr goes to a log file rather than a pipe: Gymnasium warns
+//! freely, and an undrained stderr pipe would eventually block the worker.
+//! When the worker fails, the log's tail (its traceback) is quoted in the error.
+
+use std::fs::File;
+use std::io::{Read, Write};
+use std::path::PathBuf;
+use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use rustix::event::{PollFd, PollFlags, Timespec, poll};
+
+use super::python::Python;
+
+/// The worker script, run with `python -c`.
+const WORKER_PY: &str = include_str!("worker.py");
+
+/// Why a worker call failed.
+#[derive(Debug)]
+pub enum WorkerFault {
+    /// The worker answered with an error (a Python traceback).
+    Python(String),
+    /// The worker exited or closed its pipe; the text is its stderr tail.
+    Died(String),
+    /// No complete answer within the deadline.
+    Timeout(Duration),
+    /// The pipe itself failed.
+    Io(std::io::Error),
+}
+
+/// A running worker.
+pub struct Worker {
+    child: Child,
+    stdin: ChildStdin,
+    stdout: ChildStdout,
+    log_path: PathBuf,
+    /// Deadline for one request/answer.
+    pub timeout: Duration,
+}
+
+static NEXT_LOG: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+impl Worker {
+    /// Starts `python -c worker.py config`.
+    pub fn spawn(python: &Python, config: &str, timeout: Duration) -> std::io::Result<Self> {
+        let n = NEXT_LOG.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let log_path =
+            std::env::temp_dir().join(format!("d3po-gym-worker-{}-{n}.log", std::process::id()));
+        let log = File::create(&log_path)?;
+        let mut child = Command::new(&python.path)
+            .arg("-u")
+            .arg("-c")
+            .arg(WORKER_PY)
+            .arg(config)
+            .env("PYTHONWARNINGS", "ignore")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::from(log))
+            .spawn()?;
+        let (Some(stdin), Some(stdout)) = (child.stdin.take(), child.stdout.take()) else {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(std::io::Error::other("worker pipes missing"));
+        };
+        Ok(Worker {
+            child,
+            stdin,
+            stdout,
+            log_path,
+            timeout,
+        })
+    }
+
+    /// Operating-system process id (for tests that kill workers).
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+
+    /// The last ~4 KB of the worker's stderr.
+    pub fn stderr_tail(&self) -> String {
+        let text = std::fs::read(&self.log_path).unwrap_or_default();
+        let start = text.len().saturating_sub(4096);
+        String::from_utf8_lossy(&text[start..]).trim().to_string()
+    }
+
+    /// Sends one request frame.
+    pub fn send(&mut self, frame: &[u8]) -> Result<(), WorkerFault> {
+        match self.stdin.write_all(frame).and_then(|_| self.stdin.flush()) {
+            Ok(()) => Ok(()),
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(self.died()),
+            Err(e) => Err(WorkerFault::Io(e)),
+        }
+    }
+
+    fn died(&mut self) -> WorkerFault {
+        // Give the dying process a moment to finish writing its traceback.
+        let deadline = Instant::now() + Duration::from_millis(500);
+        let status = loop {
+            match self.child.try_wait() {
+                Ok(Some(s)) => break Some(s),
+                Ok(None) if Instant::now() < deadline => {
+                    std::thread::sleep(Duration::from_millis(5))
+                }
+                _ => break None,
+            }
+        };
+        let status = status.map_or("still running".into(), |s| s.to_string());
+        WorkerFault::Died(format!("exit status: {status}\n{}", self.stderr_tail()))
+    }
+
+    /// Reads an answer: the status byte, then `len` payload bytes into `buf`
+    /// (or an error text), all within `self.timeout`.
+    pub fn recv(&mut self, buf: &mut [u8]) -> Result<(), WorkerFault> {
+        let deadline = Instant::now() + self.timeout;
+        let mut status = [0u8; 1];
+        self.read_full(&mut status, deadline)?;
+        match status[0] {
+            0 => self.read_full(buf, deadline),
+            1 => {
+                let mut len = [0u8; 4];
+                self.read_full(&mut len, deadline)?;
+                let mut text = vec![0u8; u32::from_le_bytes(len) as usize];
+                self.read_full(&mut text, deadline)?;
+                Err(WorkerFault::Python(
+                    String::from_utf8_lossy(&text).into_owned(),
+                ))
+            }
+            s => Err(WorkerFault::Io(std::io::Error::other(format!(
+                "bad status byte {s} from worker"
+            )))),
+        }
+    }
+
+    /// Reads a length-prefixed payload (the hello frame).
+    pub fn recv_sized(&mut self) -> Result<Vec<u8>, WorkerFault> {
+        let mut len = [0u8; 4];
+        self.recv(&mut len)?;
+        let mut data = vec![0u8; u32::from_le_bytes(len) as usize];
+        let deadline = Instant::now() + self.timeout;
+        self.read_full(&mut data, deadline)?;
+        Ok(data)
+    }
+
+    fn read_full(&mut self, buf: &mut [u8], deadline: Instant) -> Result<(), WorkerFault> {
+        let mut got = 0;
+        while got < buf.len() {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() {
+                return Err(WorkerFault::Timeout(self.timeout));
+            }
+            let ts = Timespec {
+                tv_sec: left.as_secs() as _,
+                tv_nsec: left.subsec_nanos() as _,
+            };
+            let mut fds = [PollFd::new(&self.stdout, PollFlags::IN)];
+            match poll(&mut fds, Some(&ts)) {
+                Ok(0) => continue,
+                Ok(_) => {}
+                Err(rustix::io::Errno::INTR) => continue,
+                Err(e) => return Err(WorkerFault::Io(e.into())),
+            }
+            match self.stdout.read(&mut buf[got..]) {
+                Ok(0) => return Err(self.died()),
+                Ok(n) => got += n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(WorkerFault::Io(e)),
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        // Ask politely (closing stdin also ends the worker's read loop), then
+        // make sure: kill and reap, so no zombie or orphan is left.
+        let _ = self.stdin.write_all(b"Q");
+        let _ = self.stdin.flush();
+        let deadline = Instant::now() + Duration::from_millis(200);
+        while Instant::now() < deadline {
+            if let Ok(Some(_)) = self.child.try_wait() {
+                let _ = std::fs::remove_file(&self.log_path);
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        let _ = std::fs::remove_file(&self.log_path);
+    }
+}

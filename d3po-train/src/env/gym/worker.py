@@ -1,0 +1,181 @@
+"""d3po bridge worker: hosts Gymnasium / MO-Gymnasium environments for d3po-train.
+
+Started by the trainer as `python -c <this file> <config JSON>`; talks over its
+stdin/stdout in fixed-size little-endian binary frames (layout in protocol.rs).
+Anything the worker prints for people goes to stderr, which the trainer keeps
+in a log file and quotes when the worker fails.
+
+Config: {"id": str, "count": int, "kwargs": {...}, "autoreset": bool}.
+Every reply starts with a status byte: 0 = ok, 1 = error followed by
+u32 length + UTF-8 text (a Python traceback).
+"""
+
+import json
+import struct
+import sys
+import traceback
+
+OK, ERR = b"\x00", b"\x01"
+
+
+def send_error(out, text):
+    data = text.encode("utf-8", "replace")
+    out.write(ERR + struct.pack("<I", len(data)) + data)
+    out.flush()
+
+
+def read_exact(inp, n):
+    data = inp.read(n)
+    if data is None or len(data) < n:
+        raise EOFError("trainer closed the pipe")
+    return data
+
+
+def floats(values):
+    """JSON has no infinities: send them as the strings "inf" / "-inf"."""
+    import math
+
+    return [float(x) if math.isfinite(x) else ("inf" if x > 0 else "-inf") for x in map(float, values)]
+
+
+def reward_dim_of(env, sample_reward):
+    space = getattr(env.unwrapped, "reward_space", None)
+    if space is not None:
+        return int(space.shape[0]), floats(space.low), floats(space.high)
+    if sample_reward is None:
+        return 1, ["-inf"], ["inf"]
+    import numpy as np
+
+    n = int(np.asarray(sample_reward).size)
+    return n, ["-inf"] * n, ["inf"] * n
+
+
+def describe(env, env_id):
+    import numpy as np
+    from gymnasium import spaces
+
+    obs_space = env.observation_space
+    if not isinstance(obs_space, spaces.Box):
+        raise TypeError(f"{env_id}: observation space {obs_space} is not a Box (only Box observations are supported)")
+    act_space = env.action_space
+    if isinstance(act_space, spaces.Discrete):
+        if int(act_space.start) != 0:
+            raise TypeError(f"{env_id}: Discrete action space starts at {act_space.start}, not 0")
+        action = {"kind": "discrete", "n": int(act_space.n)}
+    elif isinstance(act_space, spaces.Box) and len(act_space.shape) == 1:
+        action = {
+            "kind": "box",
+            "low": floats(act_space.low),
+            "high": floats(act_space.high),
+        }
+    else:
+        raise TypeError(f"{env_id}: action space {act_space} is neither Discrete nor a 1-d Box")
+    rd, rlow, rhigh = reward_dim_of(env, None)
+    spec = env.spec
+    return {
+        "id": env_id,
+        "obs_low": floats(np.ravel(obs_space.low)),
+        "obs_high": floats(np.ravel(obs_space.high)),
+        "action": action,
+        "reward_dim": rd,
+        "reward_low": rlow,
+        "reward_high": rhigh,
+        "max_episode_steps": None if spec is None else spec.max_episode_steps,
+        "versions": versions(),
+    }
+
+
+def versions():
+    out = {"python": sys.version.split()[0]}
+    for name in ("gymnasium", "mo_gymnasium", "numpy", "mujoco"):
+        mod = sys.modules.get(name)
+        if mod is not None:
+            out[name] = getattr(mod, "__version__", "?")
+    return out
+
+
+def main():
+    out, inp = sys.stdout.buffer, sys.stdin.buffer
+    # Nothing else may write to the frame pipe: Python-level prints go to stderr.
+    sys.stdout = sys.stderr
+    try:
+        cfg = json.loads(sys.argv[1])
+        env_id, count, autoreset = cfg["id"], int(cfg["count"]), bool(cfg["autoreset"])
+        import numpy as np
+        import gymnasium as gym
+
+        try:
+            import mo_gymnasium  # noqa: F401  (registers the MO environments)
+        except ImportError:
+            pass
+        if env_id not in gym.registry:
+            raise KeyError(f"UNKNOWN_ID {env_id}")
+        envs = [gym.make(env_id, **cfg["kwargs"]) for _ in range(count)]
+        hello = describe(envs[0], env_id)
+    except Exception:
+        send_error(out, traceback.format_exc())
+        return 1
+    data = json.dumps(hello).encode()
+    out.write(OK + struct.pack("<I", len(data)) + data)
+    out.flush()
+
+    od = len(hello["obs_low"])
+    rd = hello["reward_dim"]
+    discrete = hello["action"]["kind"] == "discrete"
+    ad = 1 if discrete else len(hello["action"]["low"])
+    # One preallocated answer buffer with NumPy views on its parts, and one
+    # request buffer: a step copies values, it builds no new frames.
+    sizes = [1, 8 * count * od, 8 * count * rd, 2 * count, 8 * count * od]
+    answer = bytearray(sum(sizes))
+    offsets = [sum(sizes[:i]) for i in range(len(sizes))]
+    obs = np.frombuffer(answer, np.float64, count * od, offsets[1]).reshape(count, od)
+    rew = np.frombuffer(answer, np.float64, count * rd, offsets[2]).reshape(count, rd)
+    flags = np.frombuffer(answer, np.uint8, 2 * count, offsets[3]).reshape(count, 2)
+    final = np.frombuffer(answer, np.float64, count * od, offsets[4]).reshape(count, od)
+    step_answer = memoryview(answer)
+    reset_answer = memoryview(answer)[: 1 + 8 * count * od]
+    request = bytearray(8 * count * max(ad, 2))
+    actions = np.frombuffer(request, np.int64 if discrete else np.float64, count * ad).reshape(count, ad)
+    step_request = memoryview(request)[: 8 * count * ad]
+
+    def read_into(view):
+        if inp.readinto(view) != len(view):
+            raise EOFError("trainer closed the pipe")
+
+    try:
+        while True:
+            op = inp.read(1)
+            if not op or op == b"Q":
+                return 0
+            if op == b"R":
+                raw = read_exact(inp, 9 * count)
+                for i, env in enumerate(envs):
+                    has_seed, seed = struct.unpack_from("<BQ", raw, 9 * i)
+                    o, _ = env.reset(seed=int(seed) if has_seed else None)
+                    obs[i] = np.ravel(o)
+                out.write(reset_answer)
+            elif op == b"S":
+                read_into(step_request)
+                final.fill(0.0)
+                for i, env in enumerate(envs):
+                    o, r, term, trunc, _ = env.step(int(actions[i, 0]) if discrete else actions[i].copy())
+                    rew[i] = r
+                    flags[i, 0] = term
+                    flags[i, 1] = trunc
+                    if autoreset and (term or trunc):
+                        final[i] = np.ravel(o)
+                        o, _ = env.reset()
+                    obs[i] = np.ravel(o)
+                out.write(step_answer)
+            else:
+                raise ValueError(f"unknown opcode {op!r}")
+            out.flush()
+    except EOFError:
+        return 0
+    except Exception:
+        send_error(out, traceback.format_exc())
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

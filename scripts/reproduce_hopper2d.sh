@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Paper reproduction on Hopper-2d (docs/RESULTS.md): D3PO, paper preset,
+# 5·10⁶ steps, seeds 0 1 2 in parallel, then each final model evaluated with the
+# paper's protocol (App. I) and the authors' code's protocol.
+#   scripts/reproduce_hopper2d.sh [OUT_DIR] [STEPS]
+# Needs scripts/setup-python.sh first. Wall time here: see docs/RESULTS.md.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out="${1:-runs/hopper2d}"
+steps="${2:-5000000}"
+bin="${D3PO_TRAIN:-target/release/d3po-train}"
+[[ -x "$bin" ]] || cargo build --release -p d3po-train
+mkdir -p "$out"
+for seed in 0 1 2; do
+    ( "$bin" train --env mo-hopper-2obj-v5 --preset paper --steps "$steps" --seed "$seed" \
+        --set eval_every=500000 --out "$out/seed$seed" --quiet > "$out/seed$seed.log" 2>&1
+      for protocol in paper authors; do
+          "$bin" eval --model "$out/seed$seed/model.d3po" --env mo-hopper-2obj-v5 \
+              --protocol "$protocol" --seed "$seed" --out "$out/seed$seed/eval_$protocol.json" \
+              >> "$out/seed$seed.log" 2>&1
+      done ) &
+done
+wait
+echo "done: $out"
