@@ -58,10 +58,8 @@ fn compare_single(python_id: &str, native_id: &str, steps: usize, seed: u64) {
     python();
     let mut a = make(python_id, EnvOptions::new()).unwrap();
     let mut b = make(native_id, EnvOptions::new()).unwrap();
-    assert_eq!(a.spec().obs_dim(), b.spec().obs_dim());
-    assert_eq!(a.spec().reward_dim(), b.spec().reward_dim());
-    assert_eq!(a.spec().action_space, b.spec().action_space);
-    assert_eq!(a.spec().max_episode_steps, b.spec().max_episode_steps);
+    // Spaces from Gymnasium, metadata from the bridge's table: all equal to ours.
+    assert_eq!(a.spec(), b.spec());
     let ActionSpace::Discrete { n } = a.spec().action_space else {
         panic!("discrete env expected")
     };

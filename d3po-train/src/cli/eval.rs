@@ -37,6 +37,14 @@ pub struct EvalArgs {
     /// Seed of the episode seeds (and of Dirichlet weights).
     #[arg(long, default_value_t = 0)]
     seed: u64,
+    /// Hypervolume reference point, comma-separated (default: the env's).
+    #[arg(
+        long,
+        value_name = "R1,R2,...",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
+    ref_point: Option<Vec<f64>>,
     /// Environment option KEY=VALUE (repeatable).
     #[arg(long = "option", value_name = "KEY=VALUE")]
     options: Vec<String>,
@@ -85,10 +93,18 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     if !stored_id.is_empty() && stored_id != id {
         eprintln!("note: the model was trained on {stored_id}, evaluating on {id}");
     }
-    let protocol = match args.protocol {
+    let mut protocol = match args.protocol {
         ProtocolArg::Paper => Protocol::paper(args.seed),
         ProtocolArg::Authors => Protocol::authors(args.seed),
     };
+    if let Some(r) = &args.ref_point {
+        ensure!(
+            r.len() == spec.reward_dim() && r.iter().all(|x| x.is_finite()),
+            "--ref-point needs {} finite numbers for {id}, got {r:?}",
+            spec.reward_dim()
+        );
+        protocol.ref_point = Some(r.clone());
+    }
     let make_env = || Ok(make(&id, options.clone())?);
     let report = if args.prefs.is_none() && args.episodes.is_none() {
         evaluate_protocol(make_env, &mut policy, &protocol)?

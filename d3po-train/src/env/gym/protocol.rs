@@ -65,7 +65,8 @@ fn floats<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> 
         .collect()
 }
 
-/// Evaluation metadata the paper (App. I) gives for the Python-side envs.
+/// Evaluation metadata for Python-side envs: the paper's App. I values for
+/// the MuJoCo / Box2D ones.
 struct Known {
     id: &'static str,
     objectives: &'static [&'static str],
@@ -116,10 +117,17 @@ const KNOWN: &[Known] = &[
         ref_point: &[-1.0, -1.0, -200.0],
         gamma: 0.99,
     },
+    // The grid worlds with native twins: the same metadata as the native ones.
     Known {
         id: "deep-sea-treasure-v0",
         objectives: &["treasure", "time_penalty"],
         ref_point: &[0.0, -25.0],
+        gamma: 0.99,
+    },
+    Known {
+        id: "fruit-tree-v0",
+        objectives: &["protein", "carbs", "fats", "vitamins", "minerals", "water"],
+        ref_point: &[0.0; 6],
         gamma: 1.0,
     },
 ];
