@@ -17,6 +17,7 @@ for seed in 0 1 2; do
       for protocol in paper authors; do
           "$bin" eval --model "$out/seed$seed/model.d3po" --env mo-hopper-2obj-v5 \
               --protocol "$protocol" --seed "$seed" --out "$out/seed$seed/eval_$protocol.json" \
+              --plot "$out/seed$seed/front_$protocol.svg" \
               >> "$out/seed$seed.log" 2>&1
       done ) &
 done

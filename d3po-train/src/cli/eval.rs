@@ -51,6 +51,9 @@ pub struct EvalArgs {
     /// Write the full report (JSON) here; a summary goes to stdout either way.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Write a plot of the front (SVG) here.
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
 }
 
 /// Runs `eval`.
@@ -134,6 +137,13 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     if let Some(out) = &args.out {
         std::fs::write(out, serde_json::to_string_pretty(&report)?)
             .with_context(|| format!("writing {}", out.display()))?;
+    }
+    if let Some(plot) = &args.plot {
+        std::fs::write(
+            plot,
+            d3po_train::plot::report_svg(&report, &spec.objectives),
+        )
+        .with_context(|| format!("writing {}", plot.display()))?;
     }
     let m = &report.metrics;
     let summary = serde_json::json!({

@@ -41,6 +41,10 @@ pub struct MetricsArgs {
     /// Seed of the weight set (morl-baselines' default is 42).
     #[arg(long, value_name = "S", default_value_t = 42)]
     weight_seed: u64,
+    /// Also write a plot of the (filtered) front as SVG; axis names from the
+    /// CSV header, else f1, f2, ….
+    #[arg(long, value_name = "FILE.svg")]
+    plot: Option<PathBuf>,
     /// Use the rows as given instead of Pareto-filtering them first.
     #[arg(long)]
     no_filter: bool,
@@ -156,6 +160,15 @@ pub fn run(args: MetricsArgs) -> anyhow::Result<()> {
         threads: args.threads,
     };
     let metrics = front_metrics(&front, &ref_point, weights, &hv).context("computing metrics")?;
+    if let Some(plot) = &args.plot {
+        let names = csv
+            .header
+            .clone()
+            .unwrap_or_else(|| (1..=dim).map(|i| format!("f{i}")).collect());
+        let title = format!("{} — {} points", args.front.display(), front.len());
+        std::fs::write(plot, d3po_train::plot::front_svg(&front, &names, &title))
+            .with_context(|| format!("writing {}", plot.display()))?;
+    }
     let known_front = match &args.known_front {
         Some(path) => Some(known_front_metrics(path, &front, &weights, dim)?),
         None => None,

@@ -311,18 +311,9 @@ fn write_report(out: &Path, report: &EvalReport, names: &[String]) -> anyhow::Re
         csv.push('\n');
     }
     std::fs::write(out.join("front.csv"), csv)?;
-    let title = format!(
-        "{} — {} front, {} protocol, γ = {}",
-        report.env_id,
-        report.front.len(),
-        serde_json::to_value(report.protocol.name)?
-            .as_str()
-            .unwrap_or("?"),
-        report.gamma
-    );
     std::fs::write(
         out.join("front.svg"),
-        d3po_train::plot::front_svg(&report.front, names, &title),
+        d3po_train::plot::report_svg(report, names),
     )?;
     Ok(())
 }

@@ -171,6 +171,22 @@ fn escape(t: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// [`front_svg`] of an evaluation report's front, titled with the env, the
+/// front size, the protocol and γ.
+pub fn report_svg(report: &crate::eval::policy_eval::EvalReport, names: &[String]) -> String {
+    let protocol = serde_json::to_value(report.protocol.name)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_else(|| "?".into());
+    let title = format!(
+        "{} — {} front, {protocol} protocol, γ = {}",
+        report.env_id,
+        report.front.len(),
+        report.gamma
+    );
+    front_svg(&report.front, names, &title)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
