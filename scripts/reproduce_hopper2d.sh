@@ -8,12 +8,14 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-runs/hopper2d}"
 steps="${2:-5000000}"
+# Extra hyper-parameters for every seed, e.g. EXTRA="--set rollout_steps=512".
+read -r -a extra <<< "${EXTRA:-}"
 bin="${D3PO_TRAIN:-target/release/d3po-train}"
 [[ -x "$bin" ]] || cargo build --release -p d3po-train
 mkdir -p "$out"
 for seed in 0 1 2; do
     ( "$bin" train --env mo-hopper-2obj-v5 --preset paper --steps "$steps" --seed "$seed" \
-        --set eval_every=500000 --out "$out/seed$seed" --quiet > "$out/seed$seed.log" 2>&1
+        --set eval_every=500000 "${extra[@]}" --out "$out/seed$seed" --quiet > "$out/seed$seed.log" 2>&1
       for protocol in paper authors; do
           "$bin" eval --model "$out/seed$seed/model.d3po" --env mo-hopper-2obj-v5 \
               --protocol "$protocol" --seed "$seed" --out "$out/seed$seed/eval_$protocol.json" \
