@@ -24,6 +24,9 @@
 //! * [`include_model!`] — embed a model in firmware with the alignment
 //!   zero-copy loading needs.
 //!
+//! * [`ipc`] (feature `ipc`, needs std) — a live preference channel over
+//!   iceoryx2 shared memory for running controllers.
+//!
 //! Evaluation needs a [`Scratch`] of 2.3 KiB (sized by the compile-time
 //! limits in [`limits`]): on the stack per call with [`Policy::act`], or kept
 //! by the caller with [`Policy::act_with`].
@@ -31,9 +34,17 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+// The `ipc` feature needs std (iceoryx2); without it the crate is no_std and
+// allocation-free. `unsafe` stays forbidden either way: the channel's payload
+// is a plain `[u32; N]`, which iceoryx2 already marks as shareable.
+#[cfg(feature = "ipc")]
+extern crate std;
+
 mod embed;
 mod error;
 pub mod format;
+#[cfg(feature = "ipc")]
+pub mod ipc;
 pub mod limits;
 mod policy;
 mod preference;
