@@ -28,6 +28,8 @@ enum Command {
     Eval(cli::eval::EvalArgs),
     /// Export a training checkpoint's actor as a d3po-infer model file.
     Export(cli::export::ExportArgs),
+    /// Publish or watch the live preference of running controllers (iceoryx2).
+    Pref(cli::pref::PrefArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -38,6 +40,7 @@ fn main() -> std::process::ExitCode {
         Command::Train(args) => cli::train::run(args),
         Command::Eval(args) => cli::eval::run(args),
         Command::Export(args) => cli::export::run(args),
+        Command::Pref(args) => cli::pref::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

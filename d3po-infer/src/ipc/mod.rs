@@ -62,5 +62,13 @@ mod subscriber;
 mod wire;
 
 pub use error::IpcError;
+
+/// Sets iceoryx2's process-wide log level to errors only, unless the user
+/// chose one with `IOX2_LOG_LEVEL`. iceoryx2 warns on stderr, e.g. when no
+/// config file exists; tools and the C library call this, a Rust
+/// application may prefer its own setting.
+pub fn log_errors_only() {
+    iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
+}
 pub use publisher::PrefPublisher;
 pub use subscriber::{PrefSubscriber, PrefUpdate};

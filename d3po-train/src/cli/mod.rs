@@ -3,4 +3,5 @@ pub mod env;
 pub mod eval;
 pub mod export;
 pub mod metrics;
+pub mod pref;
 pub mod train;

@@ -1,0 +1,257 @@
+//! The policy handle: a loaded model, its current preference and scratch space.
+
+use std::ffi::c_char;
+
+use d3po_infer::{ModelFile, Policy, Preference, Scratch};
+
+use crate::boundary::{
+    floats, floats_mut, free_handle, guard, handle, handle_mut, into_handle, require, utf8,
+    write_out,
+};
+use crate::result::d3po_result::{self, *};
+
+/// A loaded policy (opaque). Owns an aligned copy of the model's weights,
+/// the preference ω in force (uniform after loading) and the evaluation
+/// scratch space, so `d3po_policy_act` neither allocates nor re-checks ω.
+///
+/// Not thread-safe: use one handle per thread (load the model once per
+/// thread), or serialise calls on a shared one.
+#[allow(non_camel_case_types)]
+pub struct d3po_policy {
+    /// Borrows `params`; declared first so it is dropped before them.
+    policy: Policy<'static>,
+    /// The weights, leaked from a `Box<[f32]>` so that `policy` can borrow
+    /// them for the handle's life; reclaimed in `Drop`.
+    params: *mut [f32],
+    pub(crate) pref: Preference,
+    /// Sequence number of the channel update in force (0: set locally).
+    pub(crate) applied_seq: u64,
+    scratch: Scratch,
+}
+
+impl d3po_policy {
+    pub(crate) fn from_bytes(bytes: &[u8]) -> Result<Self, d3po_result> {
+        let n = ModelFile::parse(bytes)?.layout.param_count();
+        let raw: *mut [f32] = Box::into_raw(vec![0f32; n].into_boxed_slice());
+        // SAFETY: `raw` comes from Box::into_raw just above, so it is valid,
+        // aligned and unaliased; the `'static` borrow lives in `policy`, which
+        // never leaves this struct and is dropped before `raw` is freed.
+        let storage: &'static mut [f32] = unsafe { &mut *raw };
+        match Policy::from_bytes_into(bytes, storage) {
+            Ok(policy) => {
+                let dim = policy.pref_dim();
+                let uniform = [1.0f32; d3po_infer::limits::MAX_PREF_DIM];
+                let pref = Preference::new(&uniform[..dim])?;
+                Ok(d3po_policy {
+                    policy,
+                    params: raw,
+                    pref,
+                    applied_seq: 0,
+                    scratch: Scratch::new(),
+                })
+            }
+            Err(e) => {
+                // SAFETY: `raw` is from Box::into_raw and the failed load holds no borrow.
+                drop(unsafe { Box::from_raw(raw) });
+                Err(e.into())
+            }
+        }
+    }
+
+    pub(crate) fn policy(&self) -> &Policy<'static> {
+        &self.policy
+    }
+}
+
+impl Drop for d3po_policy {
+    fn drop(&mut self) {
+        // SAFETY: `params` is from Box::into_raw in `from_bytes` and freed only
+        // here; `policy`'s borrow is never used again (the struct is going away).
+        drop(unsafe { Box::from_raw(self.params) });
+    }
+}
+
+/// Loads a model from `len` bytes at `bytes` (copied: the buffer may be freed
+/// afterwards; any alignment). On success writes a new handle to `*out`;
+/// free it with `d3po_policy_free`.
+///
+/// # Safety
+/// `bytes` must point to `len` readable bytes; `out` must be valid for writing a pointer.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn d3po_policy_load(
+    bytes: *const u8,
+    len: usize,
+    out: *mut *mut d3po_policy,
+) -> d3po_result {
+    guard(|| {
+        require(out)?;
+        if bytes.is_null() {
+            return Err(D3PO_NULL_POINTER);
+        }
+        // SAFETY: non-NULL; `len` readable bytes is the caller's contract.
+        let bytes = unsafe { std::slice::from_raw_parts(bytes, len) };
+        let policy = d3po_policy::from_bytes(bytes)?;
+        // SAFETY: `out` checked by `require`; valid for writes per contract.
+        unsafe { write_out(out, into_handle(policy)) }
+    })
+}
+
+/// Loads a model file from `path` (NUL-terminated UTF-8). As `d3po_policy_load`.
+///
+/// # Safety
+/// `path` must be a NUL-terminated string; `out` must be valid for writing a pointer.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn d3po_policy_load_path(
+    path: *const c_char,
+    out: *mut *mut d3po_policy,
+) -> d3po_result {
+    guard(|| {
+        require(out)?;
+        // SAFETY: NULL or a NUL-terminated string, per contract.
+        let path = unsafe { utf8(path) }?;
+        let bytes = std::fs::read(path).map_err(|_| D3PO_IO)?;
+        let policy = d3po_policy::from_bytes(&bytes)?;
+        // SAFETY: `out` checked by `require`; valid for writes per contract.
+        unsafe { write_out(out, into_handle(policy)) }
+    })
+}
+
+/// Frees a policy handle. NULL is a no-op.
+///
+/// # Safety
+/// `policy` must be NULL or a handle from `d3po_policy_load*` not yet freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn d3po_policy_free(policy: *mut d3po_policy) {
+    // SAFETY: NULL or a live handle from `into_handle`, per contract.
+    unsafe { free_handle(policy) }
+}
+
+/// Writes the observation dimension to `*out`.
+///
+/// # Safety
+/// `policy` must be NULL or a live handle; `out` must be valid for writing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn d3po_policy_obs_dim(
+    policy: *const d3po_policy,
+    out: *mut usize,
+) -> d3po_result {
+    // SAFETY: per contract (NULL or live handle; `out` writable or NULL).
+    guard(|| unsafe { write_out(out, handle(policy)?.policy.obs_dim()) })
+}
+
+/// Writes the preference dimension (number of objectives) to `*out`.
+///
+/// # Safety
+/// `policy` must be NULL or a live handle; `out` must be valid for writing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn d3po_policy_pref_dim(
+    policy: *const d3po_policy,
+    out: *mut usize,
+) -> d3po_result {
+    // SAFETY: per contract (NULL or live handle; `out` writable or NULL).
+    guard(|| unsafe { write_out(out, handle(policy)?.policy.pref_dim()) })
+}
+
+/// Writes the length of the action buffer `d3po_policy_act` fills to `*out`
+/// (the action dimension; 1 for a discrete model, the index as a float).
+///
+/// # Safety
+/// `policy` must be NULL or a live handle; `out` must be valid for writing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn d3po_policy_action_len(
+    policy: *const d3po_policy,
+    out: *mut usize,
+) -> d3po_result {
+    // SAFETY: per contract (NULL or live handle; `out` writable or NULL).
+    guard(|| unsafe { write_out(out, handle(policy)?.policy.action_len()) })
+}
+
+/// Sets the preference ω (`len` must equal the preference dimension; entries
+/// finite, non-negative, not all zero; normalised to sum 1). On error the
+/// previous preference stays in force.
+///
+/// # Safety
+/// `policy` must be NULL or a live handle; `pref` must point to `len` floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn d3po_policy_set_preference(
+    policy: *mut d3po_policy,
+    pref: *const f32,
+    len: usize,
+) -> d3po_result {
+    guard(|| {
+        // SAFETY: per contract (NULL or live handle, used only by this call).
+        let p = unsafe { handle_mut(policy) }?;
+        // SAFETY: NULL or `len` floats, per contract.
+        let raw = unsafe { floats(pref, len) }?;
+        p.pref = Preference::for_dim(raw, p.policy.pref_dim())?;
+        p.applied_seq = 0;
+        Ok(())
+    })
+}
+
+/// Copies the normalised preference in force into `out` (`len` must equal
+/// the preference dimension).
+///
+/// # Safety
+/// `policy` must be NULL or a live handle; `out` must point to `len` writable floats.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn d3po_policy_get_preference(
+    policy: *const d3po_policy,
+    out: *mut f32,
+    len: usize,
+) -> d3po_result {
+    guard(|| {
+        // SAFETY: per contract.
+        let p = unsafe { handle(policy) }?;
+        // SAFETY: NULL or `len` writable floats, per contract.
+        let out = unsafe { floats_mut(out, len) }?;
+        let pref = p.pref.as_slice();
+        if out.len() != pref.len() {
+            return Err(D3PO_OUTPUT_LENGTH);
+        }
+        out.copy_from_slice(pref);
+        Ok(())
+    })
+}
+
+/// Writes the sequence number of the preference-channel update in force
+/// (0 if ω was set locally or never changed) to `*out`.
+///
+/// # Safety
+/// `policy` must be NULL or a live handle; `out` must be valid for writing.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn d3po_policy_preference_seq(
+    policy: *const d3po_policy,
+    out: *mut u64,
+) -> d3po_result {
+    // SAFETY: per contract (NULL or live handle; `out` writable or NULL).
+    guard(|| unsafe { write_out(out, handle(policy)?.applied_seq) })
+}
+
+/// Deterministic action for `obs` under the preference in force, written to
+/// `out` (`out_len` = `d3po_policy_action_len`). `obs_len` must equal the
+/// observation dimension. No allocation; `out` is untouched on error.
+///
+/// # Safety
+/// `policy` must be NULL or a live handle not used concurrently; `obs` must
+/// point to `obs_len` floats and `out` to `out_len` writable floats; the two
+/// buffers must not overlap.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn d3po_policy_act(
+    policy: *mut d3po_policy,
+    obs: *const f32,
+    obs_len: usize,
+    out: *mut f32,
+    out_len: usize,
+) -> d3po_result {
+    guard(|| {
+        // SAFETY: per contract (NULL or live handle, used only by this call).
+        let p = unsafe { handle_mut(policy) }?;
+        // SAFETY: NULL or `obs_len` floats, per contract.
+        let obs = unsafe { floats(obs, obs_len) }?;
+        // SAFETY: NULL or `out_len` writable floats, per contract.
+        let out = unsafe { floats_mut(out, out_len) }?;
+        p.policy.act_with(&mut p.scratch, obs, &p.pref, out)?;
+        Ok(())
+    })
+}
