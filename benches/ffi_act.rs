@@ -50,7 +50,9 @@ fn ffi_vs_rust(c: &mut Criterion) {
     });
     group.finish();
     // Same numbers both ways (uniform ω is the handle's default).
-    policy.act_with(&mut scratch, &obs, &pref, &mut out).unwrap();
+    policy
+        .act_with(&mut scratch, &obs, &pref, &mut out)
+        .unwrap();
     assert_eq!(out, out_c);
     // SAFETY: `handle` came from d3po_policy_load and is freed once.
     unsafe { d3po_policy_free(handle) };

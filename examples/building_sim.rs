@@ -54,7 +54,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         action.clear();
         for word in line.split_whitespace() {
-            action.push(word.parse::<f64>().map_err(|e| format!("step {step}: `{word}`: {e}"))?);
+            action.push(
+                word.parse::<f64>()
+                    .map_err(|e| format!("step {step}: `{word}`: {e}"))?,
+            );
         }
         let info = env.step(Action::Continuous(&action), &mut obs, &mut reward)?;
         for (r, x) in ret.iter_mut().zip(&reward) {
@@ -84,5 +87,8 @@ fn report(episode: u64, step: usize, objectives: &[String], ret: &[f64]) {
         .zip(ret)
         .map(|(n, r)| format!("{n}={r:.2}"))
         .collect();
-    eprintln!("episode {episode} (at step {step}) return: {}", parts.join(" "));
+    eprintln!(
+        "episode {episode} (at step {step}) return: {}",
+        parts.join(" ")
+    );
 }

@@ -36,16 +36,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         let changed = match sub.poll() {
             PrefUpdate::Unchanged => None,
-            PrefUpdate::Changed { seq, pref: new } => match Preference::for_dim(new.as_slice(), pref_dim) {
-                Ok(p) => {
-                    pref = p;
-                    Some(seq)
+            PrefUpdate::Changed { seq, pref: new } => {
+                match Preference::for_dim(new.as_slice(), pref_dim) {
+                    Ok(p) => {
+                        pref = p;
+                        Some(seq)
+                    }
+                    Err(e) => {
+                        eprintln!(
+                            "tick {tick}: update {seq} rejected ({e}); keeping the previous one"
+                        );
+                        None
+                    }
                 }
-                Err(e) => {
-                    eprintln!("tick {tick}: update {seq} rejected ({e}); keeping the previous one");
-                    None
-                }
-            },
+            }
             PrefUpdate::Rejected { seq, error } => {
                 eprintln!("tick {tick}: update {seq} rejected ({error}); keeping the previous one");
                 None
@@ -59,7 +63,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 pref.as_slice()
             );
         } else if tick % 50 == 0 {
-            eprintln!("tick {tick}: mean action {mean:.4} (update {})", sub.last_seq());
+            eprintln!(
+                "tick {tick}: mean action {mean:.4} (update {})",
+                sub.last_seq()
+            );
         }
         let text: Vec<String> = action.iter().map(|a| a.to_string()).collect();
         writeln!(out, "{}", text.join(" "))?;

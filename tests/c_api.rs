@@ -11,7 +11,15 @@ use d3po::fixtures::{Shape, random_model};
 use d3po_infer::Policy;
 
 /// What `rustc --print native-static-libs` reports for libd3po.a on Linux.
-pub const NATIVE_LIBS: &[&str] = &["-lgcc_s", "-lutil", "-lrt", "-lpthread", "-lm", "-ldl", "-lc"];
+pub const NATIVE_LIBS: &[&str] = &[
+    "-lgcc_s",
+    "-lutil",
+    "-lrt",
+    "-lpthread",
+    "-lm",
+    "-ldl",
+    "-lc",
+];
 
 /// libd3po.a from this build: cargo writes it beside the test binaries.
 fn static_lib() -> PathBuf {
@@ -53,7 +61,11 @@ pub fn compile_c(source: &Path, out: &Path) {
 
 fn floats_line(v: &[f32]) -> String {
     // `{:e}` prints the shortest form that reads back to the same f32.
-    v.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(" ") + "\n"
+    v.iter()
+        .map(|x| format!("{x:e}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+        + "\n"
 }
 
 #[test]
@@ -70,7 +82,9 @@ fn c_program_passes_against_libd3po_a() {
     let (obs_dim, pref_dim, act_len) = (policy.obs_dim(), policy.pref_dim(), policy.action_len());
     let uniform = vec![1.0 / pref_dim as f32; pref_dim];
     let local: Vec<f32> = (0..pref_dim).map(|i| (i + 1) as f32).collect();
-    let published: Vec<f32> = (0..pref_dim).map(|i| if i == 4 { 1.0 } else { 0.0 }).collect();
+    let published: Vec<f32> = (0..pref_dim)
+        .map(|i| if i == 4 { 1.0 } else { 0.0 })
+        .collect();
     let mut text = format!("dims {obs_dim} {pref_dim} {act_len}\n");
     for (k, pref) in [uniform, local, published].iter().enumerate() {
         let obs: Vec<f32> = (0..obs_dim)

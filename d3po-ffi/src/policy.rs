@@ -31,25 +31,24 @@ pub struct d3po_policy {
 
 impl d3po_policy {
     pub(crate) fn from_bytes(bytes: &[u8]) -> Result<Self, d3po_result> {
-        let n = ModelFile::parse(bytes)?.layout.param_count();
-        let raw: *mut [f32] = Box::into_raw(vec![0f32; n].into_boxed_slice());
+        let layout = ModelFile::parse(bytes)?.layout;
+        // Everything fallible that needs no storage comes first, so that the
+        // only failure after the allocation is the copy itself.
+        let uniform = [1.0f32; d3po_infer::limits::MAX_PREF_DIM];
+        let pref = Preference::new(&uniform[..layout.pref_dim()])?;
+        let raw: *mut [f32] = Box::into_raw(vec![0f32; layout.param_count()].into_boxed_slice());
         // SAFETY: `raw` comes from Box::into_raw just above, so it is valid,
         // aligned and unaliased; the `'static` borrow lives in `policy`, which
         // never leaves this struct and is dropped before `raw` is freed.
         let storage: &'static mut [f32] = unsafe { &mut *raw };
         match Policy::from_bytes_into(bytes, storage) {
-            Ok(policy) => {
-                let dim = policy.pref_dim();
-                let uniform = [1.0f32; d3po_infer::limits::MAX_PREF_DIM];
-                let pref = Preference::new(&uniform[..dim])?;
-                Ok(d3po_policy {
-                    policy,
-                    params: raw,
-                    pref,
-                    applied_seq: 0,
-                    scratch: Scratch::new(),
-                })
-            }
+            Ok(policy) => Ok(d3po_policy {
+                policy,
+                params: raw,
+                pref,
+                applied_seq: 0,
+                scratch: Scratch::new(),
+            }),
             Err(e) => {
                 // SAFETY: `raw` is from Box::into_raw and the failed load holds no borrow.
                 drop(unsafe { Box::from_raw(raw) });

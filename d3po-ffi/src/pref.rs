@@ -30,9 +30,7 @@ pub struct d3po_pref_publisher {
 /// is set.
 fn quiet_iceoryx2() {
     static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error)
-    });
+    ONCE.call_once(d3po_infer::ipc::log_errors_only);
 }
 
 /// Opens (or creates) the preference service `name` (NUL-terminated UTF-8)

@@ -7,8 +7,10 @@
 //! exactly as between processes. Ping-pong: the next update is written only
 //! after the previous one was applied, so every update is measured.
 //!
-//! `cargo bench --bench pref_latency [-- UPDATES]` (default 100 000); prints
-//! p50/p90/p99/p99.9/max. Pinned to cores 0 and 1 with core_affinity.
+//! `cargo run --release -p d3po-infer --features ipc --example pref_latency [-- UPDATES]`
+//! (default 100 000); prints p50/p90/p99/p99.9/max. Threads pinned to cores 0
+//! and 1 with core_affinity. (An example rather than a criterion bench: it
+//! reports a latency distribution, and builds without the trainer.)
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -20,29 +22,30 @@ use d3po_infer::ipc::{PrefPublisher, PrefSubscriber, PrefUpdate};
 const PREF_DIM: usize = 9;
 
 fn main() {
-    // `cargo bench` passes `--bench`; the first number, if any, is the count.
+    // The first numeric argument, if any, is the number of updates.
     let updates: u64 = std::env::args()
         .skip(1)
         .find_map(|a| a.parse().ok())
-        .unwrap_or(100_000);
+        .unwrap_or(100_000)
+        .max(1);
     d3po_infer::ipc::log_errors_only();
     let service = format!("d3po-bench/latency-{}", std::process::id());
     let cores = core_affinity::get_core_ids().unwrap_or_default();
-    let pin = |i: usize| {
-        if let Some(core) = cores.get(i % cores.len().max(1)) {
-            core_affinity::set_for_current(*core);
-        }
-    };
     let epoch = Instant::now();
     let applied = Arc::new(AtomicU64::new(0));
     let applied_at = Arc::new(AtomicU64::new(0));
     let ready = Arc::new(AtomicU64::new(0));
 
     let controller = {
-        let (applied, applied_at, ready, service) =
-            (applied.clone(), applied_at.clone(), ready.clone(), service.clone());
+        let (applied, applied_at, ready, service, cores) = (
+            applied.clone(),
+            applied_at.clone(),
+            ready.clone(),
+            service.clone(),
+            cores.clone(),
+        );
         std::thread::spawn(move || {
-            pin(1);
+            pin(&cores, 1);
             let mut sub = PrefSubscriber::open(&service).expect("open subscriber");
             let mut current = Preference::new(&[1.0; PREF_DIM]).expect("uniform");
             ready.store(1, Ordering::Release);
@@ -66,7 +69,7 @@ fn main() {
         })
     };
 
-    pin(0);
+    pin(&cores, 0);
     while ready.load(Ordering::Acquire) == 0 {
         std::thread::yield_now();
     }
@@ -102,4 +105,11 @@ fn main() {
         q(0.999),
         lat[lat.len() - 1]
     );
+}
+
+/// Pins the calling thread to the `i`-th core (wrapping), if cores are known.
+fn pin(cores: &[core_affinity::CoreId], i: usize) {
+    if let Some(core) = cores.get(i % cores.len().max(1)) {
+        core_affinity::set_for_current(*core);
+    }
 }
