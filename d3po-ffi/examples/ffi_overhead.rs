@@ -36,7 +36,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let bytes = std::fs::read(model)?;
     let mut storage = vec![0f32; bytes.len() / 4];
     let policy = Policy::from_bytes_into(&bytes, &mut storage)?;
-    let obs: Vec<f32> = (0..policy.obs_dim()).map(|i| (i % 5) as f32 * 0.4 - 1.0).collect();
+    let obs: Vec<f32> = (0..policy.obs_dim())
+        .map(|i| (i % 5) as f32 * 0.4 - 1.0)
+        .collect();
     let pref = Preference::new(&vec![1.0; policy.pref_dim()])?;
     let mut out = vec![0f32; policy.action_len()];
     let mut out_c = out.clone();

@@ -72,10 +72,10 @@ impl PrefSubscriber {
     /// free of syscalls: one atomic load when nothing changed, a lock-free copy
     /// of 80 bytes from shared memory when something did.
     pub fn poll(&mut self) -> PrefUpdate {
-        if let Some(last) = &self.last {
-            if self.entry.is_up_to_date(last) {
-                return PrefUpdate::Unchanged;
-            }
+        if let Some(last) = &self.last
+            && self.entry.is_up_to_date(last)
+        {
+            return PrefUpdate::Unchanged;
         }
         let value = self.entry.get();
         let raw: Wire = *value;
