@@ -5,9 +5,11 @@
 //! * [`eval`] — Pareto filter, hypervolume, expected utility, sparsity, IGD,
 //!   preference sets and policy evaluation.
 //! * [`nn`] — MLP with hand-written backprop on faer, Adam, action distributions.
+//! * [`demo`] — the live web demo (policy process + server over iceoryx2).
 //! * [`algo`] — D3PO learning; [`export`] — to the d3po-infer model file; [`plot`] — front SVGs.
 
 pub mod algo;
+pub mod demo;
 pub mod env;
 pub mod eval;
 pub mod export;

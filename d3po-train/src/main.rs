@@ -28,6 +28,11 @@ enum Command {
     Eval(cli::eval::EvalArgs),
     /// Export a training checkpoint's actor as a d3po-infer model file.
     Export(cli::export::ExportArgs),
+    /// Live web demo: watch a policy, move the preference sliders (iceoryx2 under the hood).
+    Demo(cli::demo::DemoArgs),
+    /// The demo's policy process (started and supervised by `demo`).
+    #[command(hide = true)]
+    DemoPolicy(cli::demo::DemoPolicyArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -38,6 +43,8 @@ fn main() -> std::process::ExitCode {
         Command::Train(args) => cli::train::run(args),
         Command::Eval(args) => cli::eval::run(args),
         Command::Export(args) => cli::export::run(args),
+        Command::Demo(args) => cli::demo::run(args),
+        Command::DemoPolicy(args) => cli::demo::run_policy(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -1,4 +1,5 @@
 //! One file per verb.
+pub mod demo;
 pub mod env;
 pub mod eval;
 pub mod export;

@@ -59,6 +59,8 @@ pub const EPISODE_STEPS: usize = 480;
 pub const START_HOURS: std::ops::RangeInclusive<usize> = 1..=200;
 /// Comfort set point and default initial temperature, °C.
 pub const TARGET_TEMP: f64 = 20.0;
+/// Zones (state indices) of the three reward "floors" (index ranges, see docs/BUILDING9D.md).
+pub const REWARD_FLOORS: [std::ops::Range<usize>; 3] = objectives::FLOORS;
 /// Standard deviation of the per-reset carbon/price noise.
 pub const SIGNAL_NOISE_STD: f64 = 0.02;
 
@@ -87,10 +89,24 @@ fn occupant_power(t: f64) -> f64 {
         - 0.00000149532 * t2 * m2
 }
 
+/// A zone's axis-aligned box (m), from the EnergyPlus zone table.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct ZonePlan {
+    /// EnergyPlus zone name.
+    pub name: String,
+    /// `[min, max]` along x.
+    pub x: [f64; 2],
+    /// `[min, max]` along y.
+    pub y: [f64; 2],
+    /// `[min, max]` along z (height).
+    pub z: [f64; 2],
+}
+
 /// Everything derived once from the embedded data and shared by all
 /// instances: the discrete model and the hourly exogenous series.
 struct Prepared {
     zone_names: Vec<String>,
+    zone_plans: Vec<ZonePlan>,
     /// `N_ZONES × N_ZONES`, row-major.
     a_d: [f64; N_ZONES * N_ZONES],
     /// `N_ZONES × N_INPUTS`, row-major.
@@ -126,6 +142,16 @@ impl Prepared {
         let ghi_max = data.ghi_year_max / tz_scale;
         Ok(Prepared {
             zone_names: model.zones.iter().map(|z| z.name.clone()).collect(),
+            zone_plans: model
+                .zones
+                .iter()
+                .map(|z| ZonePlan {
+                    name: z.name.clone(),
+                    x: [z.x_min, z.x_max],
+                    y: [z.y_min, z.y_max],
+                    z: [z.z_min, z.z_max],
+                })
+                .collect(),
             a_d: a_d.data.try_into().map_err(|_| shape_error())?,
             b_d: b_d.data.try_into().map_err(|_| shape_error())?,
             out_temp: data.temp_air.clone(),
@@ -244,6 +270,21 @@ impl Building9d {
     /// Zone names in state order (sorted by centroid height).
     pub fn zone_names(&self) -> &[String] {
         &self.model.zone_names
+    }
+
+    /// Unscaled bounds of every observation entry (°C for temperatures): the
+    /// observation is `(x − low) / (high − low)` of the clipped value.
+    pub fn unscaled_obs_bounds() -> (Vec<f64>, Vec<f64>) {
+        let mut low = vec![ZONE_TEMP_LOW; N_ZONES];
+        let mut high = vec![ZONE_TEMP_HIGH; N_ZONES];
+        low.extend(STATE_LOW);
+        high.extend(STATE_HIGH);
+        (low, high)
+    }
+
+    /// Zone boxes in state order (for drawing a floor plan, e.g. the live demo).
+    pub fn zone_plans(&self) -> &[ZonePlan] {
+        &self.model.zone_plans
     }
 
     /// The zero-order-hold matrices, row-major: `A_d` (23×23) and `B_d`

@@ -1,0 +1,250 @@
+//! `d3po-train demo` end to end without a browser: the real binary (server +
+//! supervised policy process over iceoryx2) driven over HTTP. Checks that
+//! bad slider requests get 400 with a message and publish nothing, that a
+//! good one reaches the policy (its applied sequence number follows), and
+//! the start-up errors (model/env mismatch, port in use).
+//!
+//! The page itself is tested in headless Chromium: tests/browser/run.sh.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use d3po_train::algo::ActionSquash;
+use d3po_train::algo::agent::{Actor, Head};
+use d3po_train::env::{EnvOptions, make};
+use rand::SeedableRng;
+use serde_json::{Value, json};
+
+const BIN: &str = env!("CARGO_BIN_EXE_d3po-train");
+/// Upper bound on every wait; a healthy run needs a fraction of it. Not a
+/// timing assertion: only a way to fail instead of hanging.
+const PATIENCE: Duration = Duration::from_secs(60);
+
+/// An untrained building-9d model (random weights, tanh squash): enough to
+/// drive the demo; no training needed.
+fn model_file(name: &str) -> PathBuf {
+    let spec = make("building-9d", EnvOptions::new())
+        .unwrap()
+        .spec()
+        .clone();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let actor = Actor::new(
+        spec.obs_dim() + spec.reward_dim(),
+        &[16],
+        Head::Gaussian { dim: 23 },
+        -1.0,
+        &mut rng,
+    )
+    .unwrap();
+    let bytes = d3po_train::export::encode(&actor, None, 10.0, ActionSquash::Tanh, &spec).unwrap();
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("demo_server");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    path
+}
+
+/// The running demo; killed (and its policy process with it) on drop.
+struct Demo {
+    child: Child,
+    addr: String,
+}
+
+impl Demo {
+    fn start(model: &Path) -> Demo {
+        let mut child = Command::new(BIN)
+            .args([
+                "demo",
+                "--model",
+                model.to_str().unwrap(),
+                "--port",
+                "0",
+                "--speed",
+                "200",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        let addr = line
+            .trim()
+            .strip_prefix("d3po demo listening on http://")
+            .and_then(|s| s.strip_suffix('/'))
+            .unwrap_or_else(|| panic!("unexpected first line: {line:?}"))
+            .to_owned();
+        Demo { child, addr }
+    }
+
+    /// One HTTP/1.1 request (connection closed after): (status, JSON body).
+    fn request(&self, method: &str, path: &str, body: &str) -> (u16, Value) {
+        let mut s = TcpStream::connect(&self.addr).unwrap();
+        write!(
+            s,
+            "{method} {path} HTTP/1.1\r\nHost: {}\r\nConnection: close\r\n\
+             Content-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+            self.addr,
+            body.len()
+        )
+        .unwrap();
+        let mut raw = String::new();
+        s.read_to_string(&mut raw).unwrap();
+        let status: u16 = raw[9..12].parse().unwrap();
+        let payload = raw.split_once("\r\n\r\n").map_or("", |(_, b)| b);
+        (status, serde_json::from_str(payload).unwrap_or(Value::Null))
+    }
+
+    fn state(&self) -> Value {
+        let (status, v) = self.request("GET", "/api/state", "");
+        assert_eq!(status, 200);
+        v
+    }
+
+    fn wait_for(&self, what: &str, cond: impl Fn(&Value) -> bool) -> Value {
+        let start = Instant::now();
+        loop {
+            let s = self.state();
+            if cond(&s) {
+                return s;
+            }
+            assert!(
+                start.elapsed() < PATIENCE,
+                "gave up waiting for {what}: {s}"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+}
+
+impl Drop for Demo {
+    fn drop(&mut self) {
+        // The policy process exits by itself once its parent is gone.
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+#[test]
+fn slider_requests_are_checked_and_reach_the_policy() {
+    let demo = Demo::start(&model_file("untrained.d3po"));
+    let s = demo.wait_for("the policy to apply the initial ω", |s| {
+        s["frames"].as_u64() > Some(0) && s["applied_seq"] == s["seq"]
+    });
+    let seq = s["seq"].as_u64().unwrap();
+
+    for bad in [
+        r#"{"weights":[2,0,0,0,0,0,0,0,0]}"#,
+        r#"{"weights":[-0.5,1,0,0,0,0,0,0,0]}"#,
+        r#"{"weights":["a",1,0,0,0,0,0,0,0]}"#,
+        r#"{"weights":[0,0,0,0,0,0,0,0,0]}"#,
+        r#"{"weights":[1,0,0]}"#,
+        r#"{"weights":[NaN,1,0,0,0,0,0,0,0]}"#,
+        r#"{"index":0,"value":1.01}"#,
+        r#"{"index":0,"value":"0.5"}"#,
+        r#"{"index":9,"value":0.5}"#,
+        r#"{"index":0}"#,
+        "not json",
+    ] {
+        let (status, body) = demo.request("POST", "/api/pref", bad);
+        assert_eq!(status, 400, "{bad} → {body}");
+        assert!(
+            body["error"].as_str().is_some_and(|m| !m.is_empty()),
+            "{bad}: no message in {body}"
+        );
+    }
+    let (status, _) = demo.request("POST", "/api/control", r#"{"steps_per_second":"fast"}"#);
+    assert_eq!(status, 400);
+    let after = demo.state();
+    assert_eq!(
+        after["seq"].as_u64(),
+        Some(seq),
+        "a bad request published ω"
+    );
+    assert_eq!(after["applied_seq"].as_u64(), Some(seq));
+
+    // A slider move: renormalised on the server, published, applied.
+    let (status, body) = demo.request(
+        "POST",
+        "/api/pref",
+        &json!({"index": 3, "value": 0.6}).to_string(),
+    );
+    assert_eq!(status, 200, "{body}");
+    assert_eq!(body["seq"].as_u64(), Some(seq + 1));
+    let w: Vec<f64> = serde_json::from_value(body["pref"].clone()).unwrap();
+    assert!((w[3] - 0.6).abs() < 1e-12 && (w.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    assert!(
+        w.iter()
+            .enumerate()
+            .all(|(i, x)| i == 3 || (x - 0.05).abs() < 1e-12)
+    );
+    demo.wait_for("the policy to apply the slider move", |s| {
+        s["applied_seq"].as_u64() == Some(seq + 1)
+    });
+
+    // Pause is state the server keeps and reports.
+    let (status, body) = demo.request("POST", "/api/control", r#"{"action":"pause"}"#);
+    assert_eq!((status, &body["paused"]), (200, &json!(true)));
+}
+
+#[test]
+fn the_page_and_its_assets_are_served_from_the_binary() {
+    let demo = Demo::start(&model_file("assets.d3po"));
+    let mut s = TcpStream::connect(&demo.addr).unwrap();
+    write!(s, "GET / HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").unwrap();
+    let mut page = String::new();
+    s.read_to_string(&mut page).unwrap();
+    assert!(page.starts_with("HTTP/1.1 200"), "{page}");
+    assert!(page.contains("/app.js") && page.contains("id=\"sliders\""));
+    let (status, meta) = demo.request("GET", "/api/meta", "");
+    assert_eq!(status, 200);
+    assert_eq!(meta["env_id"], "building-9d");
+    assert_eq!(meta["render"]["kind"], "building");
+    assert_eq!(meta["render"]["zones"].as_array().map(Vec::len), Some(23));
+    let port = demo.addr.rsplit(':').next().unwrap();
+    assert_eq!(meta["services"]["pref"], format!("d3po/demo/p{port}/pref"));
+}
+
+fn fails_with(args: &[&str], needle: &str) {
+    let out = Command::new(BIN).args(args).output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {stderr}");
+    assert!(
+        stderr.contains(needle),
+        "{args:?}: expected '{needle}' in: {stderr}"
+    );
+}
+
+#[test]
+fn start_up_errors_are_clear() {
+    let model = model_file("errors.d3po");
+    let m = model.to_str().unwrap();
+    fails_with(
+        &[
+            "demo",
+            "--model",
+            m,
+            "--env",
+            "deep-sea-treasure-v0",
+            "--port",
+            "0",
+        ],
+        "the model expects 29 observations and 9 objectives",
+    );
+    fails_with(
+        &["demo", "--model", "/nonexistent/model.d3po"],
+        "reading the model",
+    );
+    let taken = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = taken.local_addr().unwrap().port().to_string();
+    fails_with(&["demo", "--model", m, "--port", &port], "already in use");
+    fails_with(
+        &["demo", "--model", m, "--port", "0", "--speed", "0"],
+        "--speed",
+    );
+}

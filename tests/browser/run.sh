@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# End-to-end browser test of `d3po-train demo` (issue 7), headless Chromium.
+#
+#   bash tests/browser/run.sh            # from the repository root
+#
+# 1. installs Chromium (Debian `chromium`, `chromium-driver`) with apt-get if
+#    missing, and playwright-core from tests/browser/package-lock.json;
+# 2. builds d3po-train with the `test` profile (optimised; already built by
+#    `cargo test --workspace`, so in CI this is a no-op);
+# 3. trains a tiny building-9d model (4096 steps, quiet);
+# 4. starts the demo on a free port (--port 0, URL read from its stdout),
+#    runs demo.test.mjs, and always stops the demo (trap);
+# 5. writes the screenshot to docs/demo-screenshot.png (SCREENSHOT=… to change).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+ROOT=$PWD
+export CARGO_TARGET_DIR=${CARGO_TARGET_DIR:-$ROOT/target}
+SCREENSHOT=${SCREENSHOT:-$ROOT/docs/demo-screenshot.png}
+
+if ! command -v chromium >/dev/null 2>&1; then
+    echo "== installing chromium (apt-get)"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+        chromium chromium-driver >/dev/null
+fi
+if [ ! -d tests/browser/node_modules/playwright-core ]; then
+    echo "== npm ci (playwright-core)"
+    (cd tests/browser && npm ci --no-audit --no-fund --silent)
+fi
+
+echo "== building d3po-train (profile test)"
+cargo build -q -j2 --profile test -p d3po-train --bin d3po-train
+BIN=$CARGO_TARGET_DIR/debug/d3po-train
+
+WORK=$(mktemp -d)
+DEMO_PID=
+cleanup() {
+    if [ -n "$DEMO_PID" ]; then
+        # Stop the server first (so it restarts nothing), then its policy
+        # process; that one would also exit by itself once its parent is gone.
+        local kids
+        kids=$(pgrep -P "$DEMO_PID" || true)
+        kill "$DEMO_PID" 2>/dev/null || true
+        wait "$DEMO_PID" 2>/dev/null || true
+        if [ -n "$kids" ]; then kill $kids 2>/dev/null || true; fi
+    fi
+    rm -rf "$WORK"
+}
+trap cleanup EXIT
+
+echo "== training a tiny building-9d model"
+"$BIN" train --env building-9d --steps 4096 --seed 0 --out "$WORK/run" --quiet
+MODEL=$WORK/run/model.d3po
+
+echo "== starting the demo"
+"$BIN" demo --model "$MODEL" --port 0 --speed 50 >"$WORK/demo.out" 2>"$WORK/demo.err" &
+DEMO_PID=$!
+URL=
+for _ in $(seq 1 300); do
+    URL=$(sed -n 's/^d3po demo listening on \(http:[^ ]*\)$/\1/p' "$WORK/demo.out")
+    [ -n "$URL" ] && break
+    if ! kill -0 "$DEMO_PID" 2>/dev/null; then
+        echo "the demo exited:"; cat "$WORK/demo.err"; exit 1
+    fi
+    sleep 0.1
+done
+[ -n "$URL" ] || { echo "the demo printed no URL"; cat "$WORK/demo.err"; exit 1; }
+echo "   $URL"
+
+echo "== browser test"
+status=0
+DEMO_URL=$URL SCREENSHOT=$SCREENSHOT node tests/browser/demo.test.mjs || status=$?
+if [ "$status" -ne 0 ]; then
+    echo "---- demo stderr"; tail -n 50 "$WORK/demo.err"
+fi
+exit "$status"
