@@ -24,7 +24,12 @@ async function until(what, cond, timeout = TIMEOUT) {
   }
 }
 const demoState = (page) => page.evaluate(() => window.__demo.state);
-const frames = (page) => page.evaluate(() => window.__demo.frames);
+// Frames are filtered in the page: shipping all kept frames per poll would be slow.
+const framesAfterReset = (page, gen, steps) => page.evaluate(([g, n]) =>
+  window.__demo.frames.filter((f) => f.reset_gen === g && f.step < n), [gen, steps]);
+const lastFrame = (page) => page.evaluate(() => window.__demo.frames[window.__demo.frames.length - 1]);
+const hasFrame = (page, x) => page.evaluate((x) => window.__demo.frames.some((f) => f.pid === x.pid
+  && f.episode === x.episode && f.step === x.step && JSON.stringify(f.action) === JSON.stringify(x.action)), x);
 const telemetryCount = (page) => page.evaluate(() => window.__demo.telemetry);
 const log = (...a) => console.log('[browser-test]', ...a);
 
@@ -57,7 +62,7 @@ async function runAfterReset(page, seq, steps = 4) {
     return s.reset_gen > before.reset_gen ? s : null;
   });
   return until(`${steps} steps after reset ${st.reset_gen} with seq ${seq}`, async () => {
-    const fs = (await frames(page)).filter((f) => f.reset_gen === st.reset_gen && f.step < steps);
+    const fs = await framesAfterReset(page, st.reset_gen, steps);
     if (fs.length < steps) return null;
     fs.sort((a, b) => a.step - b.step);
     return fs;
@@ -122,12 +127,7 @@ try {
   const sliderValues = (p) => p.$$eval('#sliders input', (els) => els.map((e) => e.value));
   await until('same slider positions on both pages', async () =>
     JSON.stringify(await sliderValues(page)) === JSON.stringify(await sliderValues(page2)));
-  const lastStep = async (p) => { const f = await frames(p); return f[f.length - 1]; };
-  await until('both pages receive the same frames', async () => {
-    const [x, y] = [await lastStep(page), await lastStep(page2)];
-    return (await frames(page2)).some((f) => f.pid === x.pid && f.step === x.step && f.episode === x.episode
-      && JSON.stringify(f.action) === JSON.stringify(x.action)) && y;
-  });
+  await until('both pages receive the same frames', async () => hasFrame(page2, await lastFrame(page)));
 
   // 4. Bad input is refused with 400 and nothing is published.
   const seqBefore = (await demoState(page)).seq;
@@ -161,7 +161,7 @@ try {
     return s.policy.pid && s.policy.pid !== old ? s : null;
   });
   await until('frames from the new policy process with the current ω', async () => {
-    const f = await lastStep(page);
+    const f = await lastFrame(page);
     return f.pid === fresh.policy.pid && f.pref_seq === fresh.seq;
   });
   log(`policy ${old} killed, ${fresh.policy.pid} took over at seq ${fresh.seq}`);

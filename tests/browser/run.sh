@@ -49,7 +49,9 @@ cleanup() {
 trap cleanup EXIT
 
 echo "== training a tiny building-9d model"
-"$BIN" train --env building-9d --steps 4096 --seed 0 --out "$WORK/run" --quiet
+# (its end-of-run evaluation cut to 2 preferences × 1 episode: only the model matters here)
+"$BIN" train --env building-9d --steps 4096 --seed 0 --out "$WORK/run" --quiet \
+    --set eval_prefs=2 --set eval_episodes=1
 MODEL=$WORK/run/model.d3po
 
 echo "== starting the demo"

@@ -134,16 +134,18 @@ function drawBuilding(frame) {
     c.font = 'bold 12px system-ui, sans-serif';
     c.fillText(`floor ${f} (zones ${a}–${b - 1})`, f * colW + 4, 2);
     c.font = '11px system-ui, sans-serif';
-    const mine = ls.filter((l) => floorOf(l[0]) === f);
+    // Highest layer on top, like a section through the building.
+    const mine = ls.filter((l) => floorOf(l[0]) === f).reverse();
     const slotH = (h - 18 - legendH) / Math.max(mine.length, 1);
     mine.forEach((layer, li) => {
       const xs = layer.flatMap((i) => zones[i].x), ys = layer.flatMap((i) => zones[i].y);
       const x0 = Math.min(...xs), x1 = Math.max(...xs), y0 = Math.min(...ys), y1 = Math.max(...ys);
-      const boxW = colW - 12, boxH = slotH - 8;
+      const boxW = colW - 12, boxH = slotH - 22;
       const s = Math.min(boxW / (x1 - x0), boxH / (y1 - y0));
-      const ox = f * colW + 6 + (boxW - s * (x1 - x0)) / 2, oy = 18 + li * slotH + (boxH - s * (y1 - y0)) / 2;
+      const ox = f * colW + 6 + (boxW - s * (x1 - x0)) / 2, oy = 32 + li * slotH + (boxH - s * (y1 - y0)) / 2;
       const area = (i) => (zones[i].x[1] - zones[i].x[0]) * (zones[i].y[1] - zones[i].y[0]);
-      [...layer].sort((p, q) => area(q) - area(p)).forEach((i) => {
+      const bySize = [...layer].sort((p, q) => area(q) - area(p));
+      bySize.forEach((i) => {
         const z = zones[i];
         const rx = ox + (z.x[0] - x0) * s, ry = oy + (y1 - z.y[1]) * s;
         const rw = (z.x[1] - z.x[0]) * s, rh = (z.y[1] - z.y[0]) * s;
@@ -158,6 +160,10 @@ function drawBuilding(frame) {
           c.fillText(`${temps[i].toFixed(1)}°`, cx, ry + rh / 2 - 3);
         }
       });
+      // Which layer this is: its largest zone's name (+ how many more).
+      const name = zones[bySize[0]].name.toLowerCase().replace(/_/g, ' ');
+      c.fillStyle = '#5c6670'; c.textAlign = 'left'; c.textBaseline = 'bottom';
+      c.fillText(layer.length > 1 ? `${name} + ${layer.length - 1}` : name, ox, oy - 1);
     });
   });
   // Legend: colour scale and outdoor temperature.
