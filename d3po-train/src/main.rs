@@ -30,6 +30,11 @@ enum Command {
     Export(cli::export::ExportArgs),
     /// Publish or watch the live preference of running controllers (iceoryx2).
     Pref(cli::pref::PrefArgs),
+    /// Live web demo: watch a policy, move the preference sliders (iceoryx2 under the hood).
+    Demo(cli::demo::DemoArgs),
+    /// The demo's policy process (started and supervised by `demo`).
+    #[command(hide = true)]
+    DemoPolicy(cli::demo::DemoPolicyArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -41,6 +46,8 @@ fn main() -> std::process::ExitCode {
         Command::Eval(args) => cli::eval::run(args),
         Command::Export(args) => cli::export::run(args),
         Command::Pref(args) => cli::pref::run(args),
+        Command::Demo(args) => cli::demo::run(args),
+        Command::DemoPolicy(args) => cli::demo::run_policy(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
