@@ -1,6 +1,8 @@
 //! The paper's App. E diagnostics: how much of the advantage signal early
 //! scalarisation cancels, and how often per-objective gradients conflict.
 
+use crate::nn::dot;
+
 /// Advantage cancellation rate, batch mean of `1 − |ω·A| / Σ ω_i |A_i|`
 /// (samples whose denominator is 0 are skipped). 0: the objectives agree;
 /// 1: ω·A cancels completely.
@@ -24,19 +26,13 @@ pub fn cancellation_rate(adv: &[f32], omega: &[f32], d: usize) -> f64 {
 /// Fraction of objective pairs (i < j) whose gradients have negative cosine
 /// similarity. Pairs with a zero gradient are not counted.
 pub fn conflict_prevalence(grads: &[Vec<f32>]) -> f64 {
+    let norms: Vec<f64> = grads.iter().map(|g| dot(g, g)).collect();
     let (mut conflicts, mut pairs) = (0usize, 0usize);
     for i in 0..grads.len() {
         for j in i + 1..grads.len() {
-            let dot: f64 = grads[i]
-                .iter()
-                .zip(&grads[j])
-                .map(|(&a, &b)| a as f64 * b as f64)
-                .sum();
-            let ni: f64 = grads[i].iter().map(|&a| (a as f64).powi(2)).sum();
-            let nj: f64 = grads[j].iter().map(|&a| (a as f64).powi(2)).sum();
-            if ni > 0.0 && nj > 0.0 {
+            if norms[i] > 0.0 && norms[j] > 0.0 {
                 pairs += 1;
-                conflicts += (dot < 0.0) as usize;
+                conflicts += (dot(&grads[i], &grads[j]) < 0.0) as usize;
             }
         }
     }

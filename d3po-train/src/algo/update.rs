@@ -45,11 +45,13 @@ pub struct Learner {
     critic_opt: Adam,
 }
 
-/// Minibatch working buffers, reused.
+/// Minibatch working buffers, reused across the minibatches of an update.
 #[derive(Default)]
 struct Scratch {
     x: Vec<f32>,
-    x_perturbed: Vec<f32>,
+    /// The minibatch inputs, then the same rows with ω replaced by ω' (the
+    /// diversity branch): both branches go through one forward/backward pass.
+    x_both: Vec<f32>,
     actions: Vec<f32>,
     logp_old: Vec<f32>,
     adv: Vec<f32>,
@@ -57,8 +59,9 @@ struct Scratch {
     omega: Vec<f32>,
     omega_perturbed: Vec<f32>,
     actor_cache: MlpCache,
-    perturbed_cache: MlpCache,
     critic_cache: MlpCache,
+    actor_grads: Vec<f32>,
+    critic_grads: Vec<f32>,
 }
 
 impl Learner {
@@ -209,12 +212,12 @@ impl Learner {
                 (2.0 * scale * e) as f32
             })
             .collect();
-        let mut grads = vec![0.0; self.critic.mlp.params().len()];
-        self.critic
-            .mlp
-            .backward(&mut s.critic_cache, &d_v, &mut grads);
-        let norm = clip_grad_norm(&mut [&mut grads], cfg.max_grad_norm);
-        self.critic_opt.step(self.critic.mlp.params_mut(), &grads);
+        let grads = &mut s.critic_grads;
+        grads.clear();
+        grads.resize(self.critic.mlp.params().len(), 0.0);
+        self.critic.mlp.backward(&mut s.critic_cache, &d_v, grads);
+        let norm = clip_grad_norm(&mut [grads], cfg.max_grad_norm);
+        self.critic_opt.step(self.critic.mlp.params_mut(), grads);
         (loss, norm)
     }
 
@@ -230,6 +233,7 @@ impl Learner {
         let grad_norm = clip_grad_norm(&mut [&mut g.params, &mut g.log_std], cfg.max_grad_norm);
         self.actor_opt.step(self.actor.mlp.params_mut(), &g.params);
         self.log_std_opt.step(&mut self.actor.log_std, &g.log_std);
+        s.actor_grads = g.params; // the buffer, for the next minibatch
         ActorStep {
             grad_norm,
             ..g.step
@@ -247,7 +251,26 @@ impl Learner {
     ) -> ActorGradients {
         let rows = s.omega.len() / d;
         let k = self.actor.mlp.output_dim();
-        let (out, ratio) = self.forward_ratios(s, rows);
+        let diversity_on = cfg.div_lambda > 0.0;
+
+        // Forward pass: rows 0..B on (s, ω); with the diversity term also rows
+        // B..2B on (s, ω') with ω' = Π_Δ(ω + N(0, σ²)) (Eq. 2), so one forward
+        // and one backward pass serve both branches.
+        let all = if diversity_on {
+            self.perturb_preferences(s, d, cfg, rng);
+            let out = self
+                .actor
+                .mlp
+                .forward(&s.x_both, 2 * rows, &mut s.actor_cache);
+            out.to_vec()
+        } else {
+            self.actor
+                .mlp
+                .forward(&s.x, rows, &mut s.actor_cache)
+                .to_vec()
+        };
+        let (out, out_perturbed) = all.split_at(rows * k);
+        let ratio = self.ratios(out, &s.actions, &s.logp_old);
         let approx_kl = ratio.iter().map(|&r| (r - 1.0) - r.ln()).sum::<f64>() / rows as f64;
 
         // Surrogate: where ω meets the clip (ES, MVS or LSW).
@@ -256,7 +279,7 @@ impl Learner {
         // ∂L/∂(network output) and ∂L/∂log σ, accumulated term by term.
         // −J: ∂(−J)/∂log π_t = −(∂J/∂ρ_t) ρ_t.
         let (mut d_out, mut d_log_std) =
-            self.log_prob_output_grads(&out, &s.actions, &sur.d_ratio, &ratio, -1.0);
+            self.log_prob_output_grads(out, &s.actions, &sur.d_ratio, &ratio, -1.0);
         // Entropy bonus −β H.
         let entropy = match self.actor.head {
             Head::Gaussian { .. } => {
@@ -278,23 +301,21 @@ impl Learner {
             }
         };
 
-        // Diversity (Eq. 2) on a second forward pass with ω' = Π_Δ(ω + N(0, σ²)).
+        // Diversity (Eq. 2) between the two branches.
         let mut diversity_loss = 0.0;
-        let mut d_out_perturbed = vec![0.0f32; rows * k];
-        if cfg.div_lambda > 0.0 {
-            diversity_loss = self.diversity(s, d, cfg, rng, &out, &mut d_out, &mut d_out_perturbed);
+        if diversity_on {
+            d_out.resize(2 * rows * k, 0.0);
+            let (d_out, d_out_perturbed) = d_out.split_at_mut(rows * k);
+            diversity_loss = self.diversity(s, d, cfg, out, out_perturbed, d_out, d_out_perturbed);
         }
 
-        // Backward through both branches.
-        let mut params = vec![0.0; self.actor.mlp.params().len()];
+        // Backward through both branches at once.
+        let mut params = std::mem::take(&mut s.actor_grads);
+        params.clear();
+        params.resize(self.actor.mlp.params().len(), 0.0);
         self.actor
             .mlp
             .backward(&mut s.actor_cache, &d_out, &mut params);
-        if cfg.div_lambda > 0.0 {
-            self.actor
-                .mlp
-                .backward(&mut s.perturbed_cache, &d_out_perturbed, &mut params);
-        }
         let loss = -sur.objective - cfg.entropy_coef * entropy + cfg.div_lambda * diversity_loss;
         ActorGradients {
             loss,
@@ -311,25 +332,16 @@ impl Learner {
         }
     }
 
-    /// Adds λ_div ∂L_div/∂output to `d_out` (branch ω) and `d_out_perturbed`
-    /// (branch ω'); returns L_div. The perturbed forward pass stays in
-    /// `s.perturbed_cache` for the backward pass.
-    #[allow(clippy::too_many_arguments)]
-    fn diversity(
-        &self,
-        s: &mut Scratch,
-        d: usize,
-        cfg: &Config,
-        rng: &mut impl Rng,
-        out: &[f32],
-        d_out: &mut [f32],
-        d_out_perturbed: &mut [f32],
-    ) -> f64 {
+    /// Draws ω'_t = Π_Δ(ω_t + N(0, σ²)) for every row into `s.omega_perturbed`
+    /// and writes `s.x_both`: the minibatch inputs, then the same rows with ω'.
+    fn perturb_preferences(&self, s: &mut Scratch, d: usize, cfg: &Config, rng: &mut impl Rng) {
         let rows = s.omega.len() / d;
-        let (k, width) = (self.actor.mlp.output_dim(), self.actor.mlp.input_dim());
+        let width = self.actor.mlp.input_dim();
         s.omega_perturbed.resize(s.omega.len(), 0.0);
-        s.x_perturbed.clear();
-        s.x_perturbed.extend_from_slice(&s.x);
+        s.x_both.clear();
+        s.x_both.extend_from_slice(&s.x);
+        s.x_both.extend_from_slice(&s.x);
+        let x_perturbed = &mut s.x_both[rows * width..];
         for t in 0..rows {
             let (w, w2) = (
                 &s.omega[t * d..(t + 1) * d],
@@ -337,12 +349,25 @@ impl Learner {
             );
             diversity::perturb(w, cfg.div_noise, rng, w2);
             // ω is the last d inputs of each row.
-            s.x_perturbed[(t + 1) * width - d..(t + 1) * width].copy_from_slice(w2);
+            x_perturbed[(t + 1) * width - d..(t + 1) * width].copy_from_slice(w2);
         }
-        let out2 = self
-            .actor
-            .mlp
-            .forward(&s.x_perturbed, rows, &mut s.perturbed_cache);
+    }
+
+    /// L_div (Eq. 2) between the outputs `out` (branch ω) and `out2` (branch
+    /// ω'); adds λ_div ∂L_div/∂output to `d_out` and `d_out_perturbed`.
+    #[allow(clippy::too_many_arguments)]
+    fn diversity(
+        &self,
+        s: &Scratch,
+        d: usize,
+        cfg: &Config,
+        out: &[f32],
+        out2: &[f32],
+        d_out: &mut [f32],
+        d_out_perturbed: &mut [f32],
+    ) -> f64 {
+        let rows = s.omega.len() / d;
+        let k = self.actor.mlp.output_dim();
         let mut kl = vec![0.0; rows];
         let n_act = match self.actor.head {
             Head::Gaussian { dim } => dim,
@@ -407,21 +432,14 @@ impl Learner {
         }
     }
 
-    /// Actor forward pass on the minibatch (kept in `s.actor_cache` for the
-    /// backward pass) and the ratios ρ_t = π(a_t|s_t,ω_t) / π_old(a_t|s_t,ω_t).
-    fn forward_ratios(&self, s: &mut Scratch, rows: usize) -> (Vec<f32>, Vec<f64>) {
-        let out = self
-            .actor
-            .mlp
-            .forward(&s.x, rows, &mut s.actor_cache)
-            .to_vec();
-        let ratio = self
-            .log_probs(&out, &s.actions)
+    /// The ratios ρ_t = π(a_t|s_t,ω_t) / π_old(a_t|s_t,ω_t) for the network
+    /// outputs `out` of the minibatch rows.
+    fn ratios(&self, out: &[f32], actions: &[f32], logp_old: &[f32]) -> Vec<f64> {
+        self.log_probs(out, actions)
             .iter()
-            .zip(&s.logp_old)
+            .zip(logp_old)
             .map(|(&l, &o)| (l - o as f64).exp())
-            .collect();
-        (out, ratio)
+            .collect()
     }
 
     /// Gradients with respect to the network outputs and the log-std of
@@ -468,7 +486,12 @@ impl Learner {
             return 0.0;
         }
         let rows = s.omega.len() / d;
-        let (out, ratio) = self.forward_ratios(s, rows);
+        let out = self
+            .actor
+            .mlp
+            .forward(&s.x, rows, &mut s.actor_cache)
+            .to_vec();
+        let ratio = self.ratios(&out, &s.actions, &s.logp_old);
         let mut grads = Vec::with_capacity(d);
         for i in 0..d {
             // Objective i alone: ω = e_i in the LSW surrogate.

@@ -252,6 +252,35 @@ mod tests {
         }
     }
 
+    /// The actor's two diversity branches share one pass over stacked rows:
+    /// its gradient must be the sum of the two separate passes' gradients.
+    #[test]
+    fn backward_over_stacked_rows_sums_the_parts() {
+        let m = net(3);
+        let (xa, xb): (Vec<f32>, Vec<f32>) = (
+            (0..6).map(|i| (i as f32 * 0.41).sin()).collect(),
+            (0..9).map(|i| (i as f32 * 0.77).cos()).collect(),
+        );
+        let (da, db): (Vec<f32>, Vec<f32>) = (
+            (0..4).map(|i| 0.5 - 0.2 * i as f32).collect(),
+            (0..6).map(|i| (i as f32 * 1.3).sin()).collect(),
+        );
+        let mut cache = MlpCache::default();
+        let mut parts = vec![0.0; m.params().len()];
+        m.forward(&xa, 2, &mut cache);
+        m.backward(&mut cache, &da, &mut parts);
+        m.forward(&xb, 3, &mut cache);
+        m.backward(&mut cache, &db, &mut parts);
+        let stacked_x: Vec<f32> = xa.iter().chain(&xb).copied().collect();
+        let stacked_d: Vec<f32> = da.iter().chain(&db).copied().collect();
+        let mut stacked = vec![0.0; m.params().len()];
+        m.forward(&stacked_x, 5, &mut cache);
+        m.backward(&mut cache, &stacked_d, &mut stacked);
+        for (a, b) in stacked.iter().zip(&parts) {
+            assert!((a - b).abs() <= 1e-5 * b.abs().max(1.0), "{a} vs {b}");
+        }
+    }
+
     #[test]
     fn sizes_are_checked() {
         assert!(Mlp::new(&[3]).is_err());

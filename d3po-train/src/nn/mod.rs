@@ -21,4 +21,4 @@ mod mlp;
 mod optim;
 
 pub use mlp::{Mlp, MlpCache};
-pub use optim::{Adam, clip_grad_norm, grad_norm};
+pub use optim::{Adam, clip_grad_norm, dot, grad_norm};

@@ -33,13 +33,18 @@ impl Adam {
         self.t
     }
 
-    /// One descent step: `params -= lr · m̂ / (√v̂ + eps)`.
+    /// One descent step: `params -= lr · m̂ / (√v̂ + eps)`, in one pass over
+    /// the parameters and both moments (bias corrections precomputed).
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {
         assert_eq!(params.len(), self.m.len(), "Adam: parameter count changed");
         assert_eq!(grads.len(), self.m.len(), "Adam: gradient length");
         self.t = self.t.saturating_add(1);
-        let c1 = 1.0 - self.beta1.powi(self.t);
-        let c2 = 1.0 - self.beta2.powi(self.t);
+        let (b1, b2, eps) = (self.beta1, self.beta2, self.eps);
+        let (one_b1, one_b2) = (1.0 - b1, 1.0 - b2);
+        let c1 = 1.0 - b1.powi(self.t);
+        let c2 = 1.0 - b2.powi(self.t);
+        // √(v / c2) = √v · (1/√c2): one division per parameter, not two.
+        let inv_sqrt_c2 = 1.0 / c2.sqrt();
         let step = self.lr / c1;
         for (((p, &g), m), v) in params
             .iter_mut()
@@ -47,32 +52,44 @@ impl Adam {
             .zip(&mut self.m)
             .zip(&mut self.v)
         {
-            *m = self.beta1 * *m + (1.0 - self.beta1) * g;
-            *v = self.beta2 * *v + (1.0 - self.beta2) * g * g;
-            *p -= step * *m / ((*v / c2).sqrt() + self.eps);
+            *m = b1 * *m + one_b1 * g;
+            *v = b2 * *v + one_b2 * g * g;
+            *p -= step * *m / (v.sqrt() * inv_sqrt_c2 + eps);
         }
     }
 }
 
+/// Σ x_i y_i in f64, on eight independent partial sums: the additions are not
+/// one long dependency chain and vectorise (f64 rounding differs from a
+/// left-to-right sum only in the last bits).
+pub fn dot(x: &[f32], y: &[f32]) -> f64 {
+    assert_eq!(x.len(), y.len(), "dot: lengths");
+    const LANES: usize = 8;
+    let mut acc = [0.0f64; LANES];
+    let (xc, yc) = (x.chunks_exact(LANES), y.chunks_exact(LANES));
+    let tail: f64 = xc
+        .remainder()
+        .iter()
+        .zip(yc.remainder())
+        .map(|(&a, &b)| a as f64 * b as f64)
+        .sum();
+    for (a, b) in xc.zip(yc) {
+        for ((s, &a), &b) in acc.iter_mut().zip(a).zip(b) {
+            *s += a as f64 * b as f64;
+        }
+    }
+    acc.iter().sum::<f64>() + tail
+}
+
 /// Euclidean norm of all the gradients together (f64 accumulation).
 pub fn grad_norm(grads: &[&[f32]]) -> f64 {
-    grads
-        .iter()
-        .flat_map(|g| g.iter())
-        .map(|&g| g as f64 * g as f64)
-        .sum::<f64>()
-        .sqrt()
+    grads.iter().map(|g| dot(g, g)).sum::<f64>().sqrt()
 }
 
 /// Scales the gradients so that their global norm is at most `max_norm`;
 /// returns the norm before clipping (PyTorch's `clip_grad_norm_`).
 pub fn clip_grad_norm(grads: &mut [&mut [f32]], max_norm: f64) -> f64 {
-    let norm = grads
-        .iter()
-        .flat_map(|g| g.iter())
-        .map(|&g| g as f64 * g as f64)
-        .sum::<f64>()
-        .sqrt();
+    let norm = grads.iter().map(|g| dot(g, g)).sum::<f64>().sqrt();
     if norm > max_norm && norm.is_finite() {
         let scale = (max_norm / (norm + 1e-6)) as f32;
         grads
@@ -109,6 +126,15 @@ mod tests {
             (p[0] - 1.0).abs() < 1e-2 && (p[1] + 2.0).abs() < 1e-2,
             "{p:?}"
         );
+    }
+
+    #[test]
+    fn dot_matches_a_plain_sum() {
+        let x: Vec<f32> = (0..37).map(|i| (i as f32 * 0.37).sin()).collect();
+        let y: Vec<f32> = (0..37).map(|i| (i as f32 * 0.91).cos()).collect();
+        let plain: f64 = x.iter().zip(&y).map(|(&a, &b)| a as f64 * b as f64).sum();
+        assert!((dot(&x, &y) - plain).abs() < 1e-12);
+        assert_eq!(dot(&[], &[]), 0.0);
     }
 
     #[test]
