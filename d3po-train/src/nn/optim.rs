@@ -1,5 +1,25 @@
 //! Adam (Kingma & Ba 2015) over a flat parameter slice, and global
 //! gradient-norm clipping.
+//!
+//! The loops are plain Rust; [`vectorised`] compiles them for the widest
+//! instruction set the CPU has (AVX2 on x86-64) instead of the baseline SSE2.
+//! No fused multiply-adds are formed, so every instruction set rounds alike.
+
+use pulp::{Arch, Simd, WithSimd};
+
+/// Runs `f` compiled with the CPU's SIMD features enabled (pulp's dispatch).
+#[inline(always)]
+pub(crate) fn vectorised<R>(f: impl FnOnce() -> R) -> R {
+    struct Op<F>(F);
+    impl<R, F: FnOnce() -> R> WithSimd for Op<F> {
+        type Output = R;
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _: S) -> R {
+            (self.0)()
+        }
+    }
+    Arch::new().dispatch(Op(f))
+}
 
 /// Adam with bias correction. `eps` defaults to 1e-5, the PPO convention
 /// (PyTorch's default 1e-8 makes the first steps of tiny-gradient
@@ -46,16 +66,17 @@ impl Adam {
         // √(v / c2) = √v · (1/√c2): one division per parameter, not two.
         let inv_sqrt_c2 = 1.0 / c2.sqrt();
         let step = self.lr / c1;
-        for (((p, &g), m), v) in params
-            .iter_mut()
-            .zip(grads)
-            .zip(&mut self.m)
-            .zip(&mut self.v)
-        {
-            *m = b1 * *m + one_b1 * g;
-            *v = b2 * *v + one_b2 * g * g;
-            *p -= step * *m / (v.sqrt() * inv_sqrt_c2 + eps);
-        }
+        let (ms, vs) = (&mut self.m, &mut self.v);
+        vectorised(
+            #[inline(always)]
+            || {
+                for (((p, &g), m), v) in params.iter_mut().zip(grads).zip(ms).zip(vs) {
+                    *m = b1 * *m + one_b1 * g;
+                    *v = b2 * *v + one_b2 * g * g;
+                    *p -= step * *m / (v.sqrt() * inv_sqrt_c2 + eps);
+                }
+            },
+        )
     }
 }
 
@@ -73,11 +94,16 @@ pub fn dot(x: &[f32], y: &[f32]) -> f64 {
         .zip(yc.remainder())
         .map(|(&a, &b)| a as f64 * b as f64)
         .sum();
-    for (a, b) in xc.zip(yc) {
-        for ((s, &a), &b) in acc.iter_mut().zip(a).zip(b) {
-            *s += a as f64 * b as f64;
-        }
-    }
+    vectorised(
+        #[inline(always)]
+        || {
+            for (a, b) in xc.zip(yc) {
+                for ((s, &a), &b) in acc.iter_mut().zip(a).zip(b) {
+                    *s += a as f64 * b as f64;
+                }
+            }
+        },
+    );
     acc.iter().sum::<f64>() + tail
 }
 
@@ -92,9 +118,14 @@ pub fn clip_grad_norm(grads: &mut [&mut [f32]], max_norm: f64) -> f64 {
     let norm = grads.iter().map(|g| dot(g, g)).sum::<f64>().sqrt();
     if norm > max_norm && norm.is_finite() {
         let scale = (max_norm / (norm + 1e-6)) as f32;
-        grads
-            .iter_mut()
-            .for_each(|g| g.iter_mut().for_each(|v| *v *= scale));
+        vectorised(
+            #[inline(always)]
+            || {
+                grads
+                    .iter_mut()
+                    .for_each(|g| g.iter_mut().for_each(|v| *v *= scale))
+            },
+        );
     }
     norm
 }
