@@ -208,6 +208,28 @@ fn the_page_and_its_assets_are_served_from_the_binary() {
     assert_eq!(meta["render"]["zones"].as_array().map(Vec::len), Some(23));
     let port = demo.addr.rsplit(':').next().unwrap();
     assert_eq!(meta["services"]["pref"], format!("d3po/demo/p{port}/pref"));
+
+    // Stopping the server soon after start-up leaves no policy process behind.
+    let s = demo.wait_for("a policy process", |s| s["policy"]["pid"].is_u64());
+    let pid = s["policy"]["pid"].as_u64().unwrap();
+    drop(demo);
+    let start = Instant::now();
+    while alive(pid) {
+        assert!(
+            start.elapsed() < PATIENCE,
+            "policy process {pid} outlived the server"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// The process exists and is not a zombie waiting to be reaped.
+fn alive(pid: u64) -> bool {
+    std::fs::read_to_string(format!("/proc/{pid}/stat")).is_ok_and(|stat| {
+        stat.rsplit(')')
+            .next()
+            .is_some_and(|rest| !rest.trim_start().starts_with('Z'))
+    })
 }
 
 fn fails_with(args: &[&str], needle: &str) {

@@ -5,9 +5,10 @@
 #
 # 1. installs Chromium (Debian `chromium`, `chromium-driver`) with apt-get if
 #    missing, and playwright-core from tests/browser/package-lock.json;
-# 2. builds d3po-train with the `test` profile (optimised; already built by
-#    `cargo test --workspace`, so in CI this is a no-op);
-# 3. trains a tiny building-9d model (4096 steps, quiet);
+# 2. uses the d3po-train binary `cargo test --workspace` builds (a no-op in
+#    CI, which ran the tests just before), or $D3PO_BIN;
+# 3. trains a tiny building-9d model (4096 steps, quiet), unless MODEL=FILE
+#    names one (e.g. runs/building-9d-s0/model.d3po from the README's main job);
 # 4. starts the demo on a free port (--port 0, URL read from its stdout),
 #    runs demo.test.mjs, and always stops the demo (trap);
 # 5. writes the screenshot to docs/demo-screenshot.png (SCREENSHOT=… to change).
@@ -28,9 +29,18 @@ if [ ! -d tests/browser/node_modules/playwright-core ]; then
     (cd tests/browser && npm ci --no-audit --no-fund --silent)
 fi
 
-echo "== building d3po-train (profile test)"
-cargo build -q -j2 --profile test -p d3po-train --bin d3po-train
-BIN=$CARGO_TARGET_DIR/debug/d3po-train
+# The binary: $D3PO_BIN if given, else the one `cargo test --workspace`
+# builds for the integration tests (target/debug/d3po-train, optimised test
+# profile). Running exactly CI's test build makes this a no-op in .ci/run;
+# `cargo build --profile test` would not be (different feature unification
+# with dev-dependencies, so a full rebuild).
+if [ -n "${D3PO_BIN:-}" ]; then
+    BIN=$D3PO_BIN
+else
+    echo "== building d3po-train (cargo test --workspace --no-run)"
+    cargo test -q -j2 --workspace --no-run
+    BIN=$CARGO_TARGET_DIR/debug/d3po-train
+fi
 
 WORK=$(mktemp -d)
 DEMO_PID=
@@ -48,11 +58,13 @@ cleanup() {
 }
 trap cleanup EXIT
 
-echo "== training a tiny building-9d model"
-# (its end-of-run evaluation cut to 2 preferences × 1 episode: only the model matters here)
-"$BIN" train --env building-9d --steps 4096 --seed 0 --out "$WORK/run" --quiet \
-    --set eval_prefs=2 --set eval_episodes=1
-MODEL=$WORK/run/model.d3po
+if [ -z "${MODEL:-}" ]; then
+    echo "== training a tiny building-9d model"
+    # (end-of-run evaluation cut to 2 preferences × 1 episode: only the model matters here)
+    "$BIN" train --env building-9d --steps 4096 --seed 0 --out "$WORK/run" --quiet \
+        --set eval_prefs=2 --set eval_episodes=1
+    MODEL=$WORK/run/model.d3po
+fi
 
 echo "== starting the demo"
 "$BIN" demo --model "$MODEL" --port 0 --speed 50 >"$WORK/demo.out" 2>"$WORK/demo.err" &

@@ -76,6 +76,9 @@ pub struct DemoPolicyArgs {
     /// Environment option KEY=VALUE (repeatable).
     #[arg(long = "option", value_name = "KEY=VALUE")]
     options: Vec<String>,
+    /// Exit as soon as the parent process is not this pid (the server).
+    #[arg(long)]
+    parent_pid: Option<u32>,
 }
 
 /// Runs `demo-policy`.
@@ -91,5 +94,6 @@ pub fn run_policy(args: DemoPolicyArgs) -> anyhow::Result<()> {
         services: ServiceNames::new(&args.service),
         seed: args.seed,
         steps_per_second: args.speed,
+        parent_pid: args.parent_pid,
     })
 }

@@ -32,6 +32,9 @@ pub struct PolicyOptions {
     pub seed: u64,
     /// Step rate until the server's control state arrives.
     pub steps_per_second: f32,
+    /// Process id of the server: the policy process exits once its parent is
+    /// no longer this process (None: whoever the parent is at start-up).
+    pub parent_pid: Option<u32>,
 }
 
 /// How long to sleep between control polls while paused.
@@ -39,7 +42,11 @@ const PAUSED_POLL: Duration = Duration::from_millis(10);
 
 /// Runs until the parent process exits (then returns `Ok`) or an error.
 pub fn run(opts: PolicyOptions) -> anyhow::Result<()> {
-    let parent = std::os::unix::process::parent_id();
+    // Given by the server, because a server killed while this process starts
+    // up would otherwise be missed (the orphan's parent at start-up is init).
+    let parent = opts
+        .parent_pid
+        .unwrap_or_else(std::os::unix::process::parent_id);
     let checked = CheckedModel::load(&opts.model, opts.env.as_deref(), &opts.env_options)?;
     let mut storage = vec![0f32; checked.bytes.len() / 4 + 1];
     let mut policy = d3po_infer::Policy::from_bytes_into(&checked.bytes, &mut storage)

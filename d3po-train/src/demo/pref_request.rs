@@ -146,8 +146,13 @@ mod tests {
     #[test]
     fn valid_requests_parse() {
         assert_eq!(
-            parse(br#"{"weights":[1,1,2]}"#, 3).unwrap(),
+            parse(br#"{"weights":[0.25,0.25,0.5]}"#, 3).unwrap(),
             PrefRequest::Weights(vec![0.25, 0.25, 0.5])
+        );
+        // Not on the simplex: normalised.
+        assert_eq!(
+            parse(br#"{"weights":[0,1,1]}"#, 3).unwrap(),
+            PrefRequest::Weights(vec![0.0, 0.5, 0.5])
         );
         assert_eq!(
             parse(br#"{"index":2,"value":0.5}"#, 3).unwrap(),
@@ -204,7 +209,7 @@ mod tests {
     fn moving_a_slider_down_from_one_hot_shares_equally() {
         let w = move_slider(&[1.0, 0.0, 0.0, 0.0], 0, 0.4);
         on_simplex(&w);
-        assert_eq!(w[0], 0.4);
+        assert!((w[0] - 0.4).abs() < 1e-12);
         assert!(w[1..].iter().all(|x| (x - 0.2).abs() < 1e-12));
         let w = move_slider(&[1.0, 0.0, 0.0], 0, 1.0);
         assert_eq!(w, vec![1.0, 0.0, 0.0]);

@@ -110,6 +110,8 @@ pub fn run(opts: ServerOptions) -> anyhow::Result<()> {
         opts.seed.to_string(),
         "--speed".to_owned(),
         opts.steps_per_second.to_string(),
+        "--parent-pid".to_owned(),
+        std::process::id().to_string(),
     ];
     for o in &opts.env_options {
         args.extend(["--option".to_owned(), o.clone()]);
