@@ -81,8 +81,8 @@ impl Adam {
 }
 
 /// Σ x_i y_i in f64, on eight independent partial sums: the additions are not
-/// one long dependency chain and vectorise (f64 rounding differs from a
-/// left-to-right sum only in the last bits).
+/// one long dependency chain (f64 rounding differs from a left-to-right sum
+/// only in the last bits).
 pub fn dot(x: &[f32], y: &[f32]) -> f64 {
     assert_eq!(x.len(), y.len(), "dot: lengths");
     const LANES: usize = 8;
