@@ -151,10 +151,10 @@ impl Shared {
             s.last_frame = Some(data.clone().into());
             let new = frame.pref_seq != s.applied_seq;
             s.applied_seq = frame.pref_seq;
-            if frame.pref_seq >= s.seq {
-                if let Some(t) = s.pending_since.take() {
-                    s.latency_ms = Some(t.elapsed().as_secs_f64() * 1e3);
-                }
+            if frame.pref_seq >= s.seq
+                && let Some(t) = s.pending_since.take()
+            {
+                s.latency_ms = Some(t.elapsed().as_secs_f64() * 1e3);
             }
             new
         };
