@@ -1,10 +1,10 @@
 //! `d3po-train eval --model FILE --env ID`: the evaluation protocol on a
 //! saved model, run by d3po-infer exactly as a deployment would.
 
-use anyhow::{Context, bail, ensure};
+use anyhow::{Context, ensure};
 use clap::{Args, ValueEnum};
-use d3po_train::env::{ActionSpace, EnvOptions, make};
-use d3po_train::eval::policy_eval::{Protocol, evaluate, evaluate_protocol};
+use d3po_train::env::{EnvOptions, make};
+use d3po_train::eval::policy_eval::{CheckedModel, Protocol, evaluate, evaluate_protocol};
 use d3po_train::eval::weights::PreferenceSet;
 use std::path::PathBuf;
 
@@ -58,43 +58,17 @@ pub struct EvalArgs {
 
 /// Runs `eval`.
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
-    let bytes =
-        std::fs::read(&args.model).with_context(|| format!("reading {}", args.model.display()))?;
-    let mut storage = vec![0f32; bytes.len() / 4];
-    let mut policy = d3po_infer::Policy::from_bytes_into(&bytes, &mut storage)
-        .map_err(|e| anyhow::anyhow!("{}: {e}", args.model.display()))?;
-    let stored_id = d3po_infer::ModelFile::parse(&bytes)
-        .map_err(|e| anyhow::anyhow!("{e}"))?
-        .header
-        .env_id
-        .to_string();
-    let id = args.env.clone().unwrap_or(stored_id.clone());
-    ensure!(!id.is_empty(), "the model names no environment; pass --env");
     let options = EnvOptions::parse(&args.options)?;
-    let probe = make(&id, options.clone())?;
-    let spec = probe.spec().clone();
-    drop(probe);
-    ensure!(
-        spec.obs_dim() == policy.obs_dim() && spec.reward_dim() == policy.pref_dim(),
-        "{}: model expects {} observations and {} objectives, {id} has {} and {}",
-        args.model.display(),
-        policy.obs_dim(),
-        policy.pref_dim(),
-        spec.obs_dim(),
-        spec.reward_dim()
-    );
-    match (&spec.action_space, policy.layout().action()) {
-        (ActionSpace::Box(b), d3po_infer::ActionSpace::Continuous { dim, .. })
-            if b.dim() == dim as usize => {}
-        (ActionSpace::Discrete { n }, d3po_infer::ActionSpace::Discrete { n: m })
-            if *n == m as usize => {}
-        _ => bail!(
-            "{}: the model's action space does not match {id}'s",
-            args.model.display()
-        ),
-    }
-    if !stored_id.is_empty() && stored_id != id {
-        eprintln!("note: the model was trained on {stored_id}, evaluating on {id}");
+    let checked = CheckedModel::load(&args.model, args.env.as_deref(), &options)?;
+    let (id, spec) = (checked.env_id.clone(), checked.spec.clone());
+    let mut storage = vec![0f32; checked.bytes.len() / 4 + 1];
+    let mut policy = d3po_infer::Policy::from_bytes_into(&checked.bytes, &mut storage)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", args.model.display()))?;
+    if !checked.trained_on.is_empty() && checked.trained_on != id {
+        eprintln!(
+            "note: the model was trained on {}, evaluating on {id}",
+            checked.trained_on
+        );
     }
     let mut protocol = match args.protocol {
         ProtocolArg::Paper => Protocol::paper(args.seed),

@@ -13,7 +13,7 @@ use anyhow::{Context, anyhow};
 use d3po_infer::ipc::{PrefSubscriber, PrefUpdate};
 
 use super::ipc::{self, ServiceNames};
-use super::model::CheckedModel;
+use super::model;
 use super::wire::{ControlState, Frame, Telemetry};
 use crate::env::{Action, ActionSpace, EnvOptions, make};
 use crate::eval::policy_eval::PreferencePolicy;
@@ -47,7 +47,7 @@ pub fn run(opts: PolicyOptions) -> anyhow::Result<()> {
     let parent = opts
         .parent_pid
         .unwrap_or_else(std::os::unix::process::parent_id);
-    let checked = CheckedModel::load(&opts.model, opts.env.as_deref(), &opts.env_options)?;
+    let checked = model::load(&opts.model, opts.env.as_deref(), &opts.env_options)?;
     let mut storage = vec![0f32; checked.bytes.len() / 4 + 1];
     let mut policy = d3po_infer::Policy::from_bytes_into(&checked.bytes, &mut storage)
         .map_err(|e| anyhow!("{e}"))?;

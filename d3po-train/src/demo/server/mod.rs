@@ -17,7 +17,7 @@ use std::sync::{Arc, mpsc};
 use anyhow::{Context, anyhow};
 
 use super::ipc::ServiceNames;
-use super::model::CheckedModel;
+use super::model;
 use super::wire::{ControlState, SPEED_RANGE};
 use crate::env::EnvOptions;
 
@@ -50,7 +50,7 @@ pub fn run(opts: ServerOptions) -> anyhow::Result<()> {
         SPEED_RANGE.end()
     );
     let options = EnvOptions::parse(&opts.env_options)?;
-    let checked = CheckedModel::load(&opts.model, opts.env.as_deref(), &options)?;
+    let checked = model::load(&opts.model, opts.env.as_deref(), &options)?;
     let listener = TcpListener::bind((opts.bind, opts.port)).map_err(|e| {
         if e.kind() == std::io::ErrorKind::AddrInUse {
             anyhow!(

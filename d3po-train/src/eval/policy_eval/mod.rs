@@ -6,10 +6,13 @@
 //! * [`Protocol`] — the paper's (App. I) or the authors' code's evaluation
 //!   settings, recorded in the report.
 //! * [`evaluate`] / [`evaluate_protocol`] → [`EvalReport`] (JSON via serde).
+//! * [`CheckedModel`] — a model file checked against its environment.
 
+mod model;
 mod protocol;
 mod rollout;
 
+pub use model::CheckedModel;
 pub use protocol::{Protocol, ProtocolName};
 pub use rollout::{EvalReport, episode_seed, evaluate, evaluate_protocol};
 
