@@ -16,7 +16,9 @@
 //! registered `max_episode_steps` (option `max_episode_steps=N|none`), and
 //! same-step autoreset in vector envs (the final observation is returned
 //! separately). Options `bridge_workers=N`, `bridge_timeout=SECONDS` (per
-//! step, default 10) and `bridge_start_timeout=SECONDS` (default 60) set the
+//! step, default 10), `bridge_start_timeout=SECONDS` (default 60),
+//! `bridge_spin_us=N` and `bridge_worker_spin_us=N` (spin-before-block
+//! budgets of the trainer's and the workers' reads, see `process.rs`) set the
 //! bridge; every other option is a `gym.make` keyword argument (JSON literals
 //! keep their type: `xml_file="…"`, `forward_reward_weight=2`).
 //!

@@ -18,6 +18,11 @@ pub struct BridgeOptions {
     pub timeout: Duration,
     /// Deadline for start-up: imports and `gym.make` (`bridge_start_timeout`).
     pub start_timeout: Duration,
+    /// How long the trainer spins on a worker's pipe before blocking
+    /// (`bridge_spin_us`; absent: see [`GymPool::spawn`]).
+    pub spin: Option<Duration>,
+    /// How long a worker spins waiting for the next request (`bridge_worker_spin_us`).
+    pub worker_spin: Option<Duration>,
     /// `max_episode_steps` for `gym.make` (`none`: no limit; absent: the registered one).
     pub max_episode_steps: Option<Option<usize>>,
     /// Remaining `key=value` pairs, passed to `gym.make` as keyword arguments.
@@ -35,6 +40,14 @@ impl BridgeOptions {
         let start = options
             .take(id, "bridge_start_timeout", secs)?
             .unwrap_or(60.0);
+        let micros = |v: &str| {
+            v.parse::<u64>()
+                .ok()
+                .filter(|&us| us <= 1_000_000)
+                .map(Duration::from_micros)
+        };
+        let spin = options.take(id, "bridge_spin_us", micros)?;
+        let worker_spin = options.take(id, "bridge_worker_spin_us", micros)?;
         let max_episode_steps = options.take(id, "max_episode_steps", |v| match v {
             "none" => Some(None),
             _ => v.parse::<usize>().ok().filter(|&n| n > 0).map(Some),
@@ -52,6 +65,8 @@ impl BridgeOptions {
             workers,
             timeout: Duration::from_secs_f64(timeout),
             start_timeout: Duration::from_secs_f64(start),
+            spin,
+            worker_spin,
             max_episode_steps,
             kwargs,
         })
@@ -140,10 +155,14 @@ impl GymPool {
         if let Some(limit) = opts.max_episode_steps {
             kwargs.insert("max_episode_steps".into(), serde_json::json!(limit));
         }
+        let (spin, worker_spin) = spin_budgets(&opts, w, cores);
         let mut workers = Vec::with_capacity(w);
         for i in 0..w {
             let k = num_envs / w + usize::from(i < num_envs % w);
-            let config = serde_json::json!({ "id": id, "count": k, "kwargs": kwargs, "autoreset": autoreset });
+            let config = serde_json::json!({
+                "id": id, "count": k, "kwargs": kwargs, "autoreset": autoreset,
+                "spin_us": worker_spin.as_micros() as u64,
+            });
             let worker =
                 Worker::spawn(&python, &config.to_string(), opts.start_timeout).map_err(|e| {
                     EnvError::Other(format!(
@@ -163,6 +182,7 @@ impl GymPool {
             let h: Hello = serde_json::from_slice(&bytes)
                 .map_err(|e| EnvError::Other(format!("{id}: bad hello from worker {i}: {e}")))?;
             worker.timeout = opts.timeout;
+            worker.spin = spin;
             hello.get_or_insert(h);
         }
         let hello = hello.ok_or_else(|| EnvError::Other(format!("{id}: no worker")))?;
@@ -288,6 +308,22 @@ impl GymPool {
     }
 }
 
+/// The trainer's and the workers' spin budgets (module docs of
+/// `process.rs` say why they spin). The trainer spins only when a core is
+/// left over for it (fewer workers than cores): otherwise its spinning would
+/// take CPU from the workers it waits for.
+fn spin_budgets(opts: &BridgeOptions, workers: usize, cores: usize) -> (Duration, Duration) {
+    let trainer = if workers < cores {
+        Duration::from_micros(2000)
+    } else {
+        Duration::ZERO
+    };
+    (
+        opts.spin.unwrap_or(trainer),
+        opts.worker_spin.unwrap_or(Duration::from_micros(5000)),
+    )
+}
+
 /// Where a batch step writes.
 pub struct StepBuffers<'a> {
     pub obs: &'a mut [f64],
@@ -348,5 +384,26 @@ mod tests {
         assert!(
             BridgeOptions::from_options("x", EnvOptions::new().with("bridge_timeout", -1)).is_err()
         );
+    }
+
+    #[test]
+    fn the_trainer_spins_only_with_a_core_to_spare() {
+        let none = BridgeOptions::from_options("x", EnvOptions::new()).unwrap();
+        let us = Duration::from_micros;
+        assert_eq!(spin_budgets(&none, 1, 2), (us(2000), us(5000)));
+        assert_eq!(spin_budgets(&none, 2, 2), (us(0), us(5000)));
+        assert_eq!(spin_budgets(&none, 4, 2), (us(0), us(5000)));
+        let set = BridgeOptions::from_options(
+            "x",
+            EnvOptions::new()
+                .with("bridge_spin_us", 7)
+                .with("bridge_worker_spin_us", 0),
+        )
+        .unwrap();
+        assert_eq!(spin_budgets(&set, 2, 2), (us(7), us(0)));
+        for bad in ["-1", "1.5", "2000000", "fast"] {
+            let o = EnvOptions::new().with("bridge_spin_us", bad);
+            assert!(BridgeOptions::from_options("x", o).is_err(), "{bad}");
+        }
     }
 }

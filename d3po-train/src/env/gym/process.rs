@@ -4,6 +4,12 @@
 //! The worker's stderr goes to a log file rather than a pipe: Gymnasium warns
 //! freely, and an undrained stderr pipe would eventually block the worker.
 //! When the worker fails, the log's tail (its traceback) is quoted in the error.
+//!
+//! Reading an answer first spins on a non-blocking read for a short budget
+//! and only then blocks in `poll`. On a VM, waking a process that sleeps on
+//! an idle vCPU costs ~50 µs per pipe hand-over (measured, docs/BENCHMARKS.md
+//! §6) — more than a DST step and a third of a Hopper step — and a reader
+//! that is still spinning when the answer lands pays none of it.
 
 use std::fs::File;
 use std::io::{Read, Write};
@@ -39,6 +45,8 @@ pub struct Worker {
     log_path: PathBuf,
     /// Deadline for one request/answer.
     pub timeout: Duration,
+    /// How long a read spins before it blocks (zero: block at once).
+    pub spin: Duration,
 }
 
 static NEXT_LOG: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
@@ -65,12 +73,20 @@ impl Worker {
             let _ = child.wait();
             return Err(std::io::Error::other("worker pipes missing"));
         };
+        // Non-blocking, so that the spin phase of a read can ask "anything
+        // yet?" without sleeping; the blocking phase waits in `poll`.
+        if let Err(e) = rustix::io::ioctl_fionbio(&stdout, true) {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err(e.into());
+        }
         Ok(Worker {
             child,
             stdin,
             stdout,
             log_path,
             timeout,
+            spin: Duration::ZERO,
         })
     }
 
@@ -146,30 +162,42 @@ impl Worker {
 
     fn read_full(&mut self, buf: &mut [u8], deadline: Instant) -> Result<(), WorkerFault> {
         let mut got = 0;
+        let spin_until = Instant::now() + self.spin;
         while got < buf.len() {
-            let left = deadline.saturating_duration_since(Instant::now());
-            if left.is_zero() {
-                return Err(WorkerFault::Timeout(self.timeout));
-            }
-            let ts = Timespec {
-                tv_sec: left.as_secs() as _,
-                tv_nsec: left.subsec_nanos() as _,
-            };
-            let mut fds = [PollFd::new(&self.stdout, PollFlags::IN)];
-            match poll(&mut fds, Some(&ts)) {
-                Ok(0) => continue,
-                Ok(_) => {}
-                Err(rustix::io::Errno::INTR) => continue,
-                Err(e) => return Err(WorkerFault::Io(e.into())),
-            }
             match self.stdout.read(&mut buf[got..]) {
                 Ok(0) => return Err(self.died()),
                 Ok(n) => got += n,
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => {
+                    let now = Instant::now();
+                    if now < spin_until {
+                        // Hand the core over if anything else wants it.
+                        std::thread::yield_now();
+                    } else {
+                        self.wait_readable(deadline.saturating_duration_since(now))?;
+                    }
+                }
                 Err(e) => return Err(WorkerFault::Io(e)),
             }
         }
         Ok(())
+    }
+
+    /// Blocks until the pipe has data (or was closed), at most `left`.
+    fn wait_readable(&self, left: Duration) -> Result<(), WorkerFault> {
+        if left.is_zero() {
+            return Err(WorkerFault::Timeout(self.timeout));
+        }
+        let ts = Timespec {
+            tv_sec: left.as_secs() as _,
+            tv_nsec: left.subsec_nanos() as _,
+        };
+        let mut fds = [PollFd::new(&self.stdout, PollFlags::IN)];
+        match poll(&mut fds, Some(&ts)) {
+            // Timed out: the caller's next round sees `left` at zero.
+            Ok(_) | Err(rustix::io::Errno::INTR) => Ok(()),
+            Err(e) => Err(WorkerFault::Io(e.into())),
+        }
     }
 }
 

@@ -5,14 +5,21 @@ stdin/stdout in fixed-size little-endian binary frames (layout in protocol.rs).
 Anything the worker prints for people goes to stderr, which the trainer keeps
 in a log file and quotes when the worker fails.
 
-Config: {"id": str, "count": int, "kwargs": {...}, "autoreset": bool}.
+Config: {"id": str, "count": int, "kwargs": {...}, "autoreset": bool,
+"spin_us": int}. A request read spins on the non-blocking pipe for up to
+spin_us microseconds before it blocks: waking a sleeping process on another
+(idle) vCPU costs ~50 us per hand-over on a VM, and the next request usually
+arrives within a few microseconds of the answer.
 Every reply starts with a status byte: 0 = ok, 1 = error followed by
 u32 length + UTF-8 text (a Python traceback).
 """
 
 import json
+import os
+import select
 import struct
 import sys
+import time
 import traceback
 
 OK, ERR = b"\x00", b"\x01"
@@ -24,11 +31,30 @@ def send_error(out, text):
     out.flush()
 
 
-def read_exact(inp, n):
-    data = inp.read(n)
-    if data is None or len(data) < n:
-        raise EOFError("trainer closed the pipe")
-    return data
+class Requests:
+    """Reads requests from a non-blocking stdin: spin for a budget, then block."""
+
+    def __init__(self, fd, spin_us):
+        self.fd = fd
+        self.spin_ns = max(0, int(spin_us)) * 1000
+        os.set_blocking(fd, False)
+
+    def read_into(self, view):
+        got, n = 0, len(view)
+        spin_until = time.perf_counter_ns() + self.spin_ns
+        while got < n:
+            try:
+                k = os.readv(self.fd, [view[got:]])
+            except BlockingIOError:
+                if time.perf_counter_ns() < spin_until:
+                    # Let a runnable process (the trainer) have this core.
+                    os.sched_yield()
+                else:
+                    select.select([self.fd], [], [])
+                continue
+            if k == 0:
+                raise EOFError("trainer closed the pipe")
+            got += k
 
 
 def floats(values):
@@ -95,12 +121,13 @@ def versions():
 
 
 def main():
-    out, inp = sys.stdout.buffer, sys.stdin.buffer
+    out = sys.stdout.buffer
     # Nothing else may write to the frame pipe: Python-level prints go to stderr.
     sys.stdout = sys.stderr
     try:
         cfg = json.loads(sys.argv[1])
         env_id, count, autoreset = cfg["id"], int(cfg["count"]), bool(cfg["autoreset"])
+        requests = Requests(sys.stdin.fileno(), cfg.get("spin_us", 0))
         import numpy as np
         import gymnasium as gym
 
@@ -137,25 +164,25 @@ def main():
     request = bytearray(8 * count * max(ad, 2))
     actions = np.frombuffer(request, np.int64 if discrete else np.float64, count * ad).reshape(count, ad)
     step_request = memoryview(request)[: 8 * count * ad]
-
-    def read_into(view):
-        if inp.readinto(view) != len(view):
-            raise EOFError("trainer closed the pipe")
+    opcode = bytearray(1)
+    reset_request = memoryview(bytearray(9 * count))
 
     try:
         while True:
-            op = inp.read(1)
-            if not op or op == b"Q":
+            requests.read_into(memoryview(opcode))
+            op = bytes(opcode)
+            if op == b"Q":
                 return 0
             if op == b"R":
-                raw = read_exact(inp, 9 * count)
+                requests.read_into(reset_request)
+                raw = reset_request
                 for i, env in enumerate(envs):
                     has_seed, seed = struct.unpack_from("<BQ", raw, 9 * i)
                     o, _ = env.reset(seed=int(seed) if has_seed else None)
                     obs[i] = np.ravel(o)
                 out.write(reset_answer)
             elif op == b"S":
-                read_into(step_request)
+                requests.read_into(step_request)
                 final.fill(0.0)
                 for i, env in enumerate(envs):
                     o, r, term, trunc, _ = env.step(int(actions[i, 0]) if discrete else actions[i].copy())
