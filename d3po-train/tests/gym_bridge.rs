@@ -54,9 +54,9 @@ fn signal(pid: u32, sig: &str) {
 
 /// Steps `a` (Python) and `b` (native) with the same random actions,
 /// resetting both when an episode ends, and requires identical outputs.
-fn compare_single(python_id: &str, native_id: &str, steps: usize, seed: u64) {
+fn compare_single(python_id: &str, options: EnvOptions, native_id: &str, steps: usize, seed: u64) {
     python();
-    let mut a = make(python_id, EnvOptions::new()).unwrap();
+    let mut a = make(python_id, options).unwrap();
     let mut b = make(native_id, EnvOptions::new()).unwrap();
     // Spaces from Gymnasium, metadata from the bridge's table: all equal to ours.
     assert_eq!(a.spec(), b.spec());
@@ -95,12 +95,23 @@ fn compare_single(python_id: &str, native_id: &str, steps: usize, seed: u64) {
 
 #[test]
 fn deep_sea_treasure_through_the_bridge_equals_native() {
-    compare_single("gym:deep-sea-treasure-v0", "deep-sea-treasure-v0", 600, 7);
+    compare_single(
+        "gym:deep-sea-treasure-v0",
+        EnvOptions::new(),
+        "deep-sea-treasure-v0",
+        600,
+        7,
+    );
 }
 
 #[test]
 fn fruit_tree_through_the_bridge_equals_native() {
-    compare_single("gym:fruit-tree-v0", "fruit-tree-v0", 200, 3);
+    // Blocking reads on both sides (no spinning): the other tests use the
+    // spinning defaults, so both read paths are covered.
+    let blocking = EnvOptions::new()
+        .with("bridge_spin_us", 0)
+        .with("bridge_worker_spin_us", 0);
+    compare_single("gym:fruit-tree-v0", blocking, "fruit-tree-v0", 200, 3);
 }
 
 #[test]
