@@ -270,7 +270,9 @@ impl Learner {
                 .to_vec()
         };
         let (out, out_perturbed) = all.split_at(rows * k);
-        let ratio = self.ratios(out, &s.actions, &s.logp_old);
+        // σ-dependent terms once per minibatch (log σ only moves at the Adam step).
+        let std = DiagStd::new(&self.actor.log_std);
+        let ratio = self.ratios(&std, out, &s.actions, &s.logp_old);
         let approx_kl = ratio.iter().map(|&r| (r - 1.0) - r.ln()).sum::<f64>() / rows as f64;
 
         // Surrogate: where ω meets the clip (ES, MVS or LSW).
@@ -279,7 +281,7 @@ impl Learner {
         // ∂L/∂(network output) and ∂L/∂log σ, accumulated term by term.
         // −J: ∂(−J)/∂log π_t = −(∂J/∂ρ_t) ρ_t.
         let (mut d_out, mut d_log_std) =
-            self.log_prob_output_grads(out, &s.actions, &sur.d_ratio, &ratio, -1.0);
+            self.log_prob_output_grads(&std, out, &s.actions, &sur.d_ratio, &ratio, -1.0);
         // Entropy bonus −β H.
         let entropy = match self.actor.head {
             Head::Gaussian { .. } => {
@@ -306,7 +308,8 @@ impl Learner {
         if diversity_on {
             d_out.resize(2 * rows * k, 0.0);
             let (d_out, d_out_perturbed) = d_out.split_at_mut(rows * k);
-            diversity_loss = self.diversity(s, d, cfg, out, out_perturbed, d_out, d_out_perturbed);
+            diversity_loss =
+                self.diversity(s, d, cfg, &std, out, out_perturbed, d_out, d_out_perturbed);
         }
 
         // Backward through both branches at once.
@@ -361,6 +364,7 @@ impl Learner {
         s: &Scratch,
         d: usize,
         cfg: &Config,
+        std: &DiagStd,
         out: &[f32],
         out2: &[f32],
         d_out: &mut [f32],
@@ -374,7 +378,7 @@ impl Learner {
             Head::Categorical { n } => n,
         };
         let (mut lp, mut lq) = (vec![0.0; n_act], vec![0.0; n_act]);
-        let kl_inv_var = DiagStd::new(&self.actor.log_std).kl_inv_var(cfg.div_std_floor);
+        let kl_inv_var = std.kl_inv_var(cfg.div_std_floor);
         for t in 0..rows {
             let (a, b) = (&out[t * k..(t + 1) * k], &out2[t * k..(t + 1) * k]);
             kl[t] = match self.actor.head {
@@ -410,14 +414,13 @@ impl Learner {
     }
 
     /// log π(a_t | s_t, ω_t) for each row of network outputs.
-    fn log_probs(&self, out: &[f32], actions: &[f32]) -> Vec<f64> {
+    fn log_probs(&self, std: &DiagStd, out: &[f32], actions: &[f32]) -> Vec<f64> {
         let k = self.actor.mlp.output_dim();
-        let std = DiagStd::new(&self.actor.log_std);
         match self.actor.head {
             Head::Gaussian { dim } => out
                 .chunks_exact(k)
                 .zip(actions.chunks_exact(dim))
-                .map(|(o, a)| gaussian::log_prob(a, o, &std))
+                .map(|(o, a)| gaussian::log_prob(a, o, std))
                 .collect(),
             Head::Categorical { n } => {
                 let mut lp = vec![0.0; n];
@@ -434,8 +437,8 @@ impl Learner {
 
     /// The ratios ρ_t = π(a_t|s_t,ω_t) / π_old(a_t|s_t,ω_t) for the network
     /// outputs `out` of the minibatch rows.
-    fn ratios(&self, out: &[f32], actions: &[f32], logp_old: &[f32]) -> Vec<f64> {
-        self.log_probs(out, actions)
+    fn ratios(&self, std: &DiagStd, out: &[f32], actions: &[f32], logp_old: &[f32]) -> Vec<f64> {
+        self.log_probs(std, out, actions)
             .iter()
             .zip(logp_old)
             .map(|(&l, &o)| (l - o as f64).exp())
@@ -447,6 +450,7 @@ impl Learner {
     /// through ρ = exp(log π − log π_old), ∂/∂log π_t = d_ratio[t] · ρ_t.
     fn log_prob_output_grads(
         &self,
+        std: &DiagStd,
         out: &[f32],
         actions: &[f32],
         d_ratio: &[f64],
@@ -456,7 +460,6 @@ impl Learner {
         let k = self.actor.mlp.output_dim();
         let mut d_out = vec![0.0f32; out.len()];
         let mut d_log_std = vec![0.0f32; self.actor.log_std.len()];
-        let std = DiagStd::new(&self.actor.log_std);
         let mut lp = Vec::new();
         for (t, (o, g)) in out
             .chunks_exact(k)
@@ -467,7 +470,7 @@ impl Learner {
             match self.actor.head {
                 Head::Gaussian { dim } => {
                     let a = &actions[t * dim..(t + 1) * dim];
-                    gaussian::log_prob_grad(a, o, &std, scale, g, &mut d_log_std);
+                    gaussian::log_prob_grad(a, o, std, scale, g, &mut d_log_std);
                 }
                 Head::Categorical { n } => {
                     lp.resize(n, 0.0);
@@ -491,7 +494,8 @@ impl Learner {
             .mlp
             .forward(&s.x, rows, &mut s.actor_cache)
             .to_vec();
-        let ratio = self.ratios(&out, &s.actions, &s.logp_old);
+        let std = DiagStd::new(&self.actor.log_std);
+        let ratio = self.ratios(&std, &out, &s.actions, &s.logp_old);
         let mut grads = Vec::with_capacity(d);
         for i in 0..d {
             // Objective i alone: ω = e_i in the LSW surrogate.
@@ -499,7 +503,7 @@ impl Learner {
             (0..rows).for_each(|t| one_hot[t * d + i] = 1.0);
             let sur = late_stage_weighting(&ratio, &s.adv, &one_hot, d, cfg.clip, true);
             let (d_out, d_log_std) =
-                self.log_prob_output_grads(&out, &s.actions, &sur.d_ratio, &ratio, 1.0);
+                self.log_prob_output_grads(&std, &out, &s.actions, &sur.d_ratio, &ratio, 1.0);
             let mut g = vec![0.0; self.actor.mlp.params().len()];
             self.actor.mlp.backward(&mut s.actor_cache, &d_out, &mut g);
             g.extend_from_slice(&d_log_std);

@@ -16,6 +16,7 @@ pub fn orthogonal(rows: usize, cols: usize, gain: f64, rng: &mut impl Rng) -> Ve
     let qr = g.qr();
     let q = qr.compute_thin_Q();
     let r = qr.thin_R();
+    super::simd::clear_upper_vector_state(); // after faer, as in matmul.rs
     let mut out = vec![0.0f32; rows * cols];
     for i in 0..tall {
         for j in 0..short {

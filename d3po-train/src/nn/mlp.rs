@@ -1,6 +1,7 @@
 //! A multi-layer perceptron: `tanh` after every layer but the last.
 
 use super::matmul;
+use super::simd::vectorised;
 use anyhow::{bail, ensure};
 use d3po_infer::fast_tanh;
 
@@ -102,15 +103,24 @@ impl Mlp {
             y.resize(rows * n, 0.0);
             matmul::forward(&done[l], &self.params[w_at..b_at], y, rows, k, n);
             let b = &self.params[b_at..b_at + n];
-            let hidden = l + 1 < self.layers();
-            for row in y.chunks_exact_mut(n) {
-                for (v, &bv) in row.iter_mut().zip(b) {
-                    *v += bv;
-                    if hidden {
-                        // The same rational tanh as d3po-infer (|error| ≤ 1e-6),
-                        // so training and deployment compute the same network;
-                        // it also vectorises, libm's tanhf does not.
-                        *v = fast_tanh(*v);
+            if l + 1 < self.layers() {
+                // The same rational tanh as d3po-infer (|error| ≤ 1e-6), so
+                // training and deployment compute the same network; it also
+                // vectorises, libm's tanhf does not.
+                vectorised(
+                    #[inline(always)]
+                    || {
+                        for row in y.chunks_exact_mut(n) {
+                            for (v, &bv) in row.iter_mut().zip(b) {
+                                *v = fast_tanh(*v + bv);
+                            }
+                        }
+                    },
+                );
+            } else {
+                for row in y.chunks_exact_mut(n) {
+                    for (v, &bv) in row.iter_mut().zip(b) {
+                        *v += bv;
                     }
                 }
             }
@@ -137,11 +147,17 @@ impl Mlp {
             let x = &cache.acts[l];
             matmul::weight_grad(x, &cache.delta, &mut grads[w_at..b_at], rows, k, n);
             let db = &mut grads[b_at..b_at + n];
-            for row in cache.delta.chunks_exact(n) {
-                for (g, &d) in db.iter_mut().zip(row) {
-                    *g += d;
-                }
-            }
+            let delta = &cache.delta;
+            vectorised(
+                #[inline(always)]
+                || {
+                    for row in delta.chunks_exact(n) {
+                        for (g, &d) in db.iter_mut().zip(row) {
+                            *g += d;
+                        }
+                    }
+                },
+            );
             if l == 0 {
                 break; // no gradient with respect to the input is needed
             }
@@ -155,9 +171,15 @@ impl Mlp {
                 n,
             );
             // Through the tanh that produced this layer's input: 1 - h².
-            for (d, &h) in cache.delta_prev.iter_mut().zip(x) {
-                *d *= 1.0 - h * h;
-            }
+            let delta_prev = &mut cache.delta_prev;
+            vectorised(
+                #[inline(always)]
+                || {
+                    for (d, &h) in delta_prev.iter_mut().zip(x) {
+                        *d *= 1.0 - h * h;
+                    }
+                },
+            );
             std::mem::swap(&mut cache.delta, &mut cache.delta_prev);
         }
     }

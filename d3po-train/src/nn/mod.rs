@@ -19,6 +19,7 @@ pub mod init;
 mod matmul;
 mod mlp;
 mod optim;
+mod simd;
 
 pub use mlp::{Mlp, MlpCache};
 pub use optim::{Adam, clip_grad_norm, dot, grad_norm};

@@ -1,25 +1,10 @@
 //! Adam (Kingma & Ba 2015) over a flat parameter slice, and global
 //! gradient-norm clipping.
 //!
-//! The loops are plain Rust; [`vectorised`] compiles them for the widest
-//! instruction set the CPU has (AVX2 on x86-64) instead of the baseline SSE2.
-//! No fused multiply-adds are formed, so every instruction set rounds alike.
+//! The loops are plain Rust, compiled for the CPU's SIMD width by
+//! [`vectorised`](super::simd::vectorised).
 
-use pulp::{Arch, Simd, WithSimd};
-
-/// Runs `f` compiled with the CPU's SIMD features enabled (pulp's dispatch).
-#[inline(always)]
-pub(crate) fn vectorised<R>(f: impl FnOnce() -> R) -> R {
-    struct Op<F>(F);
-    impl<R, F: FnOnce() -> R> WithSimd for Op<F> {
-        type Output = R;
-        #[inline(always)]
-        fn with_simd<S: Simd>(self, _: S) -> R {
-            (self.0)()
-        }
-    }
-    Arch::new().dispatch(Op(f))
-}
+use super::simd::vectorised;
 
 /// Adam with bias correction. `eps` defaults to 1e-5, the PPO convention
 /// (PyTorch's default 1e-8 makes the first steps of tiny-gradient
