@@ -6,7 +6,7 @@
 //! `RUSTFLAGS="-C target-cpu=x86-64-v3" cargo bench --bench act --target-dir target-v3`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use d3po::fixtures::{Shape, SplitMix, random_model};
+use fixtures::{Shape, SplitMix, random_model};
 use d3po_infer::{Policy, Preference, Scratch};
 use std::hint::black_box;
 

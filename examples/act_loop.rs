@@ -2,7 +2,7 @@
 //! `valgrind --tool=callgrind target/release/examples/act_loop building 100000`.
 //! Shapes: building (29+9-64-64-23), humanoid (348+2-64-64-17), minecart (discrete).
 
-use d3po::fixtures::{Shape, SplitMix, random_model};
+use fixtures::{Shape, SplitMix, random_model};
 use d3po_infer::{Policy, Preference, Scratch};
 use std::hint::black_box;
 

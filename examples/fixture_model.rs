@@ -4,7 +4,7 @@
 //! `cargo run --example fixture_model -- OUT.d3po OBS PREF HIDDEN[,HIDDEN…] ACTIONS [discrete|continuous] [SEED]`
 //! e.g. `… -- small.d3po 3 2 8,8 2` (continuous, 2-d action, clipped to [-1, 1]).
 
-use d3po::fixtures::{Shape, random_model};
+use fixtures::{Shape, random_model};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let usage =

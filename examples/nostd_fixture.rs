@@ -3,7 +3,7 @@
 //!
 //! `cargo run --example nostd_fixture -- OUT.d3po`
 
-use d3po::fixtures::{Shape, random_model};
+use fixtures::{Shape, random_model};
 use d3po_infer::Policy;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

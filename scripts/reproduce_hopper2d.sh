@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Paper reproduction on Hopper-2d (docs/RESULTS.md): D3PO, paper preset,
+# Paper reproduction on Hopper-2d (docs/RESULTS.md): D3PO, paper preset (or $PRESET),
 # 5·10⁶ steps, seeds 0 1 2 in parallel, then each final model evaluated with the
 # paper's protocol (App. I) and the authors' code's protocol.
 #   scripts/reproduce_hopper2d.sh [OUT_DIR] [STEPS]
@@ -8,13 +8,15 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 out="${1:-runs/hopper2d}"
 steps="${2:-5000000}"
-# Extra hyper-parameters for every seed, e.g. EXTRA="--set rollout_steps=512".
+# Extra hyper-parameters for every seed, e.g. EXTRA="--set rollout_steps=512";
+# PRESET=authors trains with the authors' public code's values instead.
 read -r -a extra <<< "${EXTRA:-}"
+preset="${PRESET:-paper}"
 bin="${D3PO_TRAIN:-target/release/d3po-train}"
 [[ -x "$bin" ]] || cargo build --release -p d3po-train
 mkdir -p "$out"
 for seed in 0 1 2; do
-    ( "$bin" train --env mo-hopper-2obj-v5 --preset paper --steps "$steps" --seed "$seed" \
+    ( "$bin" train --env mo-hopper-2obj-v5 --preset "$preset" --steps "$steps" --seed "$seed" \
         --set eval_every=500000 "${extra[@]}" --out "$out/seed$seed" --quiet > "$out/seed$seed.log" 2>&1
       for protocol in paper authors; do
           "$bin" eval --model "$out/seed$seed/model.d3po" --env mo-hopper-2obj-v5 \

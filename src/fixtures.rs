@@ -1,4 +1,6 @@
-//! Seeded random models of a given shape, for tests and benchmarks.
+//! Workspace root library: seeded random models of a given shape, shared by
+//! the integration tests in `tests/`, the criterion benchmarks in `benches/`
+//! and the examples.
 
 use d3po_infer::format::{
     ActionSpace, Activation, Header, Layout, Squash, encoded_len, write_model,

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicU32, Ordering};
 
-use d3po::fixtures::{Shape, random_model};
+use fixtures::{Shape, random_model};
 use d3po_infer::Policy;
 
 /// What `rustc --print native-static-libs` reports for libd3po.a on Linux.

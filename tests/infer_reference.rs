@@ -1,7 +1,7 @@
 //! d3po-infer against an independent f64 reference written here with plain
 //! loops and its own reading of the parameter order in docs/MODEL_FORMAT.md.
 
-use d3po::fixtures::{Shape, SplitMix, objective_names, random_params};
+use fixtures::{Shape, SplitMix, objective_names, random_params};
 use d3po_infer::format::{Layout, encoded_len, write_model};
 use d3po_infer::{ActionSpace, Activation, Error, Policy, Squash};
 
