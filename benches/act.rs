@@ -6,8 +6,8 @@
 //! `RUSTFLAGS="-C target-cpu=x86-64-v3" cargo bench --bench act --target-dir target-v3`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use fixtures::{Shape, SplitMix, random_model};
 use d3po_infer::{Policy, Preference, Scratch};
+use fixtures::{Shape, SplitMix, random_model};
 use std::hint::black_box;
 
 /// Output-major copy of the same network, evaluated with dot products.

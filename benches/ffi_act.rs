@@ -6,9 +6,9 @@
 //! `cargo bench --bench ffi_act`
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use fixtures::{Shape, SplitMix, random_model};
 use d3po_ffi::{d3po_policy, d3po_policy_act, d3po_policy_free, d3po_policy_load, d3po_result};
 use d3po_infer::{Policy, Preference, Scratch};
+use fixtures::{Shape, SplitMix, random_model};
 use std::hint::black_box;
 
 fn ffi_vs_rust(c: &mut Criterion) {

@@ -2,8 +2,8 @@
 //! `valgrind --tool=callgrind target/release/examples/act_loop building 100000`.
 //! Shapes: building (29+9-64-64-23), humanoid (348+2-64-64-17), minecart (discrete).
 
-use fixtures::{Shape, SplitMix, random_model};
 use d3po_infer::{Policy, Preference, Scratch};
+use fixtures::{Shape, SplitMix, random_model};
 use std::hint::black_box;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

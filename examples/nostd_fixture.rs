@@ -3,8 +3,8 @@
 //!
 //! `cargo run --example nostd_fixture -- OUT.d3po`
 
-use fixtures::{Shape, random_model};
 use d3po_infer::Policy;
+use fixtures::{Shape, random_model};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args()

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::{AtomicU32, Ordering};
 
-use fixtures::{Shape, random_model};
 use d3po_infer::Policy;
+use fixtures::{Shape, random_model};
 
 /// What `rustc --print native-static-libs` reports for libd3po.a on Linux.
 pub const NATIVE_LIBS: &[&str] = &[

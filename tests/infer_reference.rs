@@ -1,9 +1,9 @@
 //! d3po-infer against an independent f64 reference written here with plain
 //! loops and its own reading of the parameter order in docs/MODEL_FORMAT.md.
 
-use fixtures::{Shape, SplitMix, objective_names, random_params};
 use d3po_infer::format::{Layout, encoded_len, write_model};
 use d3po_infer::{ActionSpace, Activation, Error, Policy, Squash};
+use fixtures::{Shape, SplitMix, objective_names, random_params};
 
 /// Documented tolerance of d3po-infer on actions (fast tanh + f32 arithmetic).
 const TOL: f64 = 1e-4;

@@ -2,9 +2,9 @@
 //! invalid files with a valid checksum, and property tests that no byte string
 //! makes it panic.
 
-use fixtures::{Shape, objective_names, random_model, random_params};
 use d3po_infer::format::{FORMAT_VERSION, Layout, ModelFile, crc32, encoded_len, write_model};
 use d3po_infer::{ActionSpace, Error, Header, Squash};
+use fixtures::{Shape, objective_names, random_model, random_params};
 use proptest::prelude::*;
 
 fn small_model() -> Vec<u8> {
