@@ -164,20 +164,19 @@ def main():
     request = bytearray(8 * count * max(ad, 2))
     actions = np.frombuffer(request, np.int64 if discrete else np.float64, count * ad).reshape(count, ad)
     step_request = memoryview(request)[: 8 * count * ad]
-    opcode = bytearray(1)
+    opcode = memoryview(bytearray(1))
     reset_request = memoryview(bytearray(9 * count))
 
     try:
         while True:
-            requests.read_into(memoryview(opcode))
-            op = bytes(opcode)
+            requests.read_into(opcode)
+            op = opcode.tobytes()
             if op == b"Q":
                 return 0
             if op == b"R":
                 requests.read_into(reset_request)
-                raw = reset_request
                 for i, env in enumerate(envs):
-                    has_seed, seed = struct.unpack_from("<BQ", raw, 9 * i)
+                    has_seed, seed = struct.unpack_from("<BQ", reset_request, 9 * i)
                     o, _ = env.reset(seed=int(seed) if has_seed else None)
                     obs[i] = np.ravel(o)
                 out.write(reset_answer)
