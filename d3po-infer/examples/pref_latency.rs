@@ -38,11 +38,12 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     d3po_infer::ipc::log_errors_only();
     if let Some(at) = args.iter().position(|a| a == "--controller") {
-        let service = args.get(at + 1).expect("--controller SERVICE LAST_SEQ");
-        let last: u64 = args
-            .get(at + 2)
-            .and_then(|a| a.parse().ok())
-            .expect("--controller SERVICE LAST_SEQ");
+        let service = args.get(at + 1);
+        let last = args.get(at + 2).and_then(|a| a.parse::<u64>().ok());
+        let (Some(service), Some(last)) = (service, last) else {
+            eprintln!("usage: pref_latency --controller SERVICE LAST_SEQ (started by --processes)");
+            std::process::exit(2);
+        };
         return controller_process(service, last);
     }
     // The first numeric argument, if any, is the number of updates.
