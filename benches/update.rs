@@ -7,6 +7,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use d3po_train::algo::agent::{Actor, Critic, Head};
 use d3po_train::algo::buffer::Rollout;
+use d3po_train::algo::rows::Rows;
 use d3po_train::algo::{Config, Learner, Preset};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -25,8 +26,9 @@ fn setup(obs: usize, d: usize, act: usize) -> (Learner, Rollout, Config) {
     .unwrap();
     let critic = Critic::new(input, &cfg.hidden, d, &mut rng).unwrap();
     let mut roll = Rollout::new(cfg.rollout_steps, cfg.num_envs, d, input, act);
-    let mut fill = |v: &mut Vec<f32>| {
-        v.iter_mut()
+    let mut fill = |v: &mut Rows| {
+        v.as_mut_slice()
+            .iter_mut()
             .for_each(|x| *x = rng.random::<f32>() * 2.0 - 1.0)
     };
     fill(&mut roll.inputs);
@@ -35,9 +37,9 @@ fn setup(obs: usize, d: usize, act: usize) -> (Learner, Rollout, Config) {
     fill(&mut roll.rewards);
     fill(&mut roll.values);
     fill(&mut roll.next_values);
-    for (k, w) in roll.omega.chunks_exact_mut(d).enumerate() {
-        w.fill(1.0 / d as f32);
-        roll.inputs[(k + 1) * input - d..(k + 1) * input].copy_from_slice(w);
+    roll.omega.as_mut_slice().fill(1.0 / d as f32);
+    for x in roll.inputs.iter_mut() {
+        x[input - d..].fill(1.0 / d as f32);
     }
     (Learner::new(actor, critic, cfg.lr), roll, cfg)
 }

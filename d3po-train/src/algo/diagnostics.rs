@@ -1,14 +1,15 @@
 //! The paper's App. E diagnostics: how much of the advantage signal early
 //! scalarisation cancels, and how often per-objective gradients conflict.
 
+use super::rows::Rows;
 use crate::nn::dot;
 
 /// Advantage cancellation rate, batch mean of `1 − |ω·A| / Σ ω_i |A_i|`
 /// (samples whose denominator is 0 are skipped). 0: the objectives agree;
 /// 1: ω·A cancels completely.
-pub fn cancellation_rate(adv: &[f32], omega: &[f32], d: usize) -> f64 {
+pub fn cancellation_rate(adv: &Rows, omega: &Rows) -> f64 {
     let (mut sum, mut n) = (0.0, 0usize);
-    for (a, w) in adv.chunks_exact(d).zip(omega.chunks_exact(d)) {
+    for (a, w) in adv.iter().zip(omega.iter()) {
         let dot: f64 = a.iter().zip(w).map(|(&a, &w)| a as f64 * w as f64).sum();
         let abs: f64 = a
             .iter()
@@ -49,11 +50,15 @@ mod tests {
 
     #[test]
     fn cancellation_by_hand() {
+        let rate = |adv: &[f32]| {
+            let omega = Rows::from_flat(vec![0.5; adv.len()], 2);
+            cancellation_rate(&Rows::from_flat(adv.to_vec(), 2), &omega)
+        };
         // (+1, −1) with ω = (½, ½): full cancellation; (2, 2): none.
-        assert_eq!(cancellation_rate(&[1.0, -1.0, 2.0, 2.0], &[0.5; 4], 2), 0.5);
+        assert_eq!(rate(&[1.0, -1.0, 2.0, 2.0]), 0.5);
         // (3, −1) with ω = (½, ½): 1 − 1/2 = 0.5.
-        assert_eq!(cancellation_rate(&[3.0, -1.0], &[0.5; 2], 2), 0.5);
-        assert_eq!(cancellation_rate(&[0.0, 0.0], &[0.5; 2], 2), 0.0);
+        assert_eq!(rate(&[3.0, -1.0]), 0.5);
+        assert_eq!(rate(&[0.0, 0.0]), 0.0);
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! The scaled diversity regulariser (Eq. 2): nearby preferences should give
 //! action distributions whose KL matches α times their L1 distance.
 
+use super::rows::Rows;
 use rand::Rng;
 use rand_distr::StandardNormal;
 
@@ -32,22 +33,14 @@ pub fn perturb(omega: &[f32], sigma: f64, rng: &mut impl Rng, out: &mut [f32]) {
 
 /// Per-sample residual `D_t = KL_t − α‖ω_t − ω'_t‖₁`; the loss is mean D²
 /// and ∂loss/∂KL_t = 2 D_t / B, which is returned.
-pub fn loss_and_grad(
-    kl: &[f64],
-    omega: &[f32],
-    omega2: &[f32],
-    d: usize,
-    alpha: f64,
-) -> (f64, Vec<f64>) {
+pub fn loss_and_grad(kl: &[f64], omega: &Rows, omega2: &Rows, alpha: f64) -> (f64, Vec<f64>) {
     let b = kl.len() as f64;
     let mut loss = 0.0;
     let grad = kl
         .iter()
-        .enumerate()
-        .map(|(t, &k)| {
-            let l1: f64 = (0..d)
-                .map(|i| (omega[t * d + i] - omega2[t * d + i]).abs() as f64)
-                .sum();
+        .zip(omega.iter().zip(omega2.iter()))
+        .map(|(&k, (w, w2))| {
+            let l1: f64 = w.iter().zip(w2).map(|(a, b)| (a - b).abs() as f64).sum();
             let r = k - alpha * l1;
             loss += r * r / b;
             2.0 * r / b
@@ -113,11 +106,11 @@ mod tests {
 
     #[test]
     fn loss_is_zero_when_kl_equals_alpha_times_distance() {
-        let omega = [0.5f32, 0.5, 0.25, 0.75];
-        let omega2 = [0.25f32, 0.75, 0.25, 0.75];
-        let (loss, grad) = loss_and_grad(&[0.5, 0.0], &omega, &omega2, 2, 1.0);
+        let omega = Rows::from_flat(vec![0.5, 0.5, 0.25, 0.75], 2);
+        let omega2 = Rows::from_flat(vec![0.25, 0.75, 0.25, 0.75], 2);
+        let (loss, grad) = loss_and_grad(&[0.5, 0.0], &omega, &omega2, 1.0);
         assert!(loss.abs() < 1e-12 && grad.iter().all(|g| g.abs() < 1e-12));
-        let (loss, grad) = loss_and_grad(&[1.5, 0.0], &omega, &omega2, 2, 1.0);
+        let (loss, grad) = loss_and_grad(&[1.5, 0.0], &omega, &omega2, 1.0);
         assert!((loss - 0.5).abs() < 1e-12, "(1.5 − 0.5)² / 2");
         assert!((grad[0] - 1.0).abs() < 1e-12);
     }

@@ -2,7 +2,8 @@
 //!
 //! * [`config`] — hyper-parameters and the `paper` / `authors` presets.
 //! * [`agent`] — actor π(a | s, ω) and multi-head critic V(s, ω) ∈ ℝᵈ.
-//! * [`buffer`] — one rollout, each row with its own ω.
+//! * [`rows`] — a batch of equal-width rows, the shape of every per-sample quantity.
+//! * [`buffer`] — one rollout, each row with its own ω, and its minibatches.
 //! * [`normalize`] — running observation and per-objective reward normalisation.
 //! * [`gae`] — per-objective GAE, bootstrapping on truncation only.
 //! * [`scalarize`] — ES, MVS and LSW: where ω meets the clipped surrogate.
@@ -18,9 +19,10 @@ pub mod diagnostics;
 pub mod diversity;
 pub mod gae;
 pub mod normalize;
+pub mod rows;
 pub mod scalarize;
 pub mod trainer;
 pub mod update;
 
 pub use config::{ActionSquash, Config, Preset, RewardNorm, Scalarization};
-pub use update::{Learner, UpdateStats};
+pub use update::{Learner, MinibatchStats, UpdateStats};

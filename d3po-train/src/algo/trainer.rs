@@ -8,6 +8,7 @@
 
 use super::agent::{Actor, Critic, Head};
 use super::buffer::Rollout;
+use super::rows::Rows;
 use super::config::{ActionSquash, Config};
 use super::normalize::{RewardNormalizer, RunningMeanStd};
 use super::update::{Learner, UpdateStats};
@@ -60,8 +61,8 @@ pub struct Trainer {
     venv: VectorEnv,
     rewards: RewardNormalizer,
     rng: ChaCha8Rng,
-    /// Current ω per env, `[N × d]`.
-    omega: Vec<f32>,
+    /// Current ω, one row per env.
+    omega: Rows,
     roll: Rollout,
     actor_cache: MlpCache,
     critic_cache: MlpCache,
@@ -98,8 +99,8 @@ impl Trainer {
             actor.action_width(),
         );
         let learner = Learner::new(actor, critic, cfg.lr);
-        let mut omega = vec![0.0; cfg.num_envs * d];
-        for w in omega.chunks_exact_mut(d) {
+        let mut omega = Rows::zeros(cfg.num_envs, d);
+        for w in omega.iter_mut() {
             sample_preference(cfg.pref_concentration, &mut rng, w)?;
         }
         venv.reset(Some(run.seed))?;
@@ -132,18 +133,18 @@ impl Trainer {
         })
     }
 
-    /// The network input rows `[N × (obs + d)]` for raw observations `obs`
-    /// (`[N × obs_dim]`) and preferences `omega`.
-    fn inputs(&self, obs: &[f64], omega: &[f32], rows: usize) -> Vec<f32> {
+    /// The network inputs, one row `[normalised obs, ω]` per row of raw
+    /// observations `obs` (`rows × obs_dim`) and of `omega` (`rows × d`).
+    fn inputs(&self, obs: &[f64], omega: &[f32]) -> Vec<f32> {
         let (od, d) = (self.spec.obs_dim(), self.spec.reward_dim());
         let mut norm = obs.to_vec();
         if self.cfg.norm_obs {
             self.obs_rms.normalize(&mut norm, self.cfg.clip_norm);
         }
-        let mut x = Vec::with_capacity(rows * (od + d));
-        for r in 0..rows {
-            x.extend(norm[r * od..(r + 1) * od].iter().map(|&v| v as f32));
-            x.extend_from_slice(&omega[r * d..(r + 1) * d]);
+        let mut x = Vec::with_capacity(obs.len() / od.max(1) * (od + d));
+        for (o, w) in norm.chunks_exact(od).zip(omega.chunks_exact(d)) {
+            x.extend(o.iter().map(|&v| v as f32));
+            x.extend_from_slice(w);
         }
         x
     }
@@ -155,7 +156,7 @@ impl Trainer {
             self.spec.reward_dim(),
             self.cfg.rollout_steps,
         );
-        let (input_dim, aw) = (self.roll.input_dim, self.roll.action_width);
+        let aw = self.roll.actions.width();
         let mut finished = Vec::new();
         let mut actions64 = vec![0.0f64; n * aw];
         let mut actions_idx = vec![0usize; n];
@@ -166,14 +167,14 @@ impl Trainer {
             if self.cfg.norm_obs {
                 self.obs_rms.update(&obs, n);
             }
-            let x = self.inputs(&obs, &self.omega, n);
+            let x = self.inputs(&obs, self.omega.as_slice());
             let out = self
                 .learner
                 .actor
                 .forward(&x, n, &mut self.actor_cache)
                 .to_vec();
-            let rows = t * n..(t + 1) * n;
-            let actions = &mut self.roll.actions[rows.start * aw..rows.end * aw];
+            let rows = self.roll.step_rows(t);
+            let actions = self.roll.actions.block_mut(rows.clone());
             self.learner
                 .actor
                 .sample(&out, &mut self.rng, actions, &mut logp);
@@ -182,13 +183,17 @@ impl Trainer {
                 .critic
                 .mlp
                 .forward(&x, n, &mut self.critic_cache);
-            self.roll.values[rows.start * d..rows.end * d].copy_from_slice(values);
-            self.roll.inputs[rows.start * input_dim..rows.end * input_dim].copy_from_slice(&x);
-            self.roll.logp[rows.clone()].copy_from_slice(&logp);
-            self.roll.omega[rows.start * d..rows.end * d].copy_from_slice(&self.omega);
+            self.roll.values.block_mut(rows.clone()).copy_from_slice(values);
+            self.roll.inputs.block_mut(rows.clone()).copy_from_slice(&x);
+            self.roll.logp.block_mut(rows.clone()).copy_from_slice(&logp);
+            self.roll
+                .omega
+                .block_mut(rows.clone())
+                .copy_from_slice(self.omega.as_slice());
 
             // Step the envs: the sample as is (the env clips), or tanh-squashed
             // into the bounds; the rollout keeps the pre-squash sample.
+            let actions = self.roll.actions.block(rows.clone());
             let batch = match self.learner.actor.head {
                 Head::Gaussian { dim } => {
                     for (k, (a, &u)) in actions64.iter_mut().zip(actions.iter()).enumerate() {
@@ -228,7 +233,9 @@ impl Trainer {
             }
             let done: Vec<bool> = (0..n).map(|i| self.venv.done(i)).collect();
             self.rewards.apply(&mut reward, &done);
-            self.roll.rewards[rows.start * d..rows.end * d]
+            self.roll
+                .rewards
+                .block_mut(rows.clone())
                 .iter_mut()
                 .zip(&reward)
                 .for_each(|(r, &v)| *r = v as f32);
@@ -236,54 +243,52 @@ impl Trainer {
             // Bootstrap targets of envs whose episode ended now: 0 after a
             // terminal state, V(final obs, ω) after a truncation; then a new ω.
             for (i, &ended) in done.iter().enumerate() {
-                let k = t * n + i;
+                let k = rows.start + i;
                 self.roll.episode_end[k] = ended;
                 if !ended {
                     continue;
                 }
-                let target = &mut self.roll.next_values[k * d..(k + 1) * d];
                 if self.venv.terminated()[i] {
-                    target.fill(0.0);
+                    self.roll.next_values.row_mut(k).fill(0.0);
                 } else if let Some(final_obs) = self.venv.final_obs(i) {
-                    let x = self.inputs(final_obs, &self.omega[i * d..(i + 1) * d], 1);
+                    let x = self.inputs(final_obs, self.omega.row(i));
                     let v = self
                         .learner
                         .critic
                         .mlp
                         .forward(&x, 1, &mut self.critic_cache);
-                    self.roll.next_values[k * d..(k + 1) * d].copy_from_slice(v);
+                    self.roll.next_values.row_mut(k).copy_from_slice(v);
                 }
                 sample_preference(
                     self.cfg.pref_concentration,
                     &mut self.rng,
-                    &mut self.omega[i * d..(i + 1) * d],
+                    self.omega.row_mut(i),
                 )?;
                 self.episodes += 1;
             }
         }
-        // Targets of the still-running episodes: the next row's value, or V of
-        // the current observation after the last step.
+        // Targets of the still-running episodes: the same env's value one
+        // step later, or V of the current observation after the last step.
         let obs = self.venv.obs().to_vec();
-        let x = self.inputs(&obs, &self.omega, n);
+        let x = self.inputs(&obs, self.omega.as_slice());
         let last = self
             .learner
             .critic
             .mlp
             .forward(&x, n, &mut self.critic_cache)
             .to_vec();
-        for t in 0..t_max {
-            for i in 0..n {
-                let k = t * n + i;
-                if self.roll.episode_end[k] {
-                    continue;
-                }
-                let src = if t + 1 < t_max {
-                    self.roll.values[(k + n) * d..(k + n + 1) * d].to_vec()
-                } else {
-                    last[i * d..(i + 1) * d].to_vec()
-                };
-                self.roll.next_values[k * d..(k + 1) * d].copy_from_slice(&src);
+        let last = Rows::from_flat(last, d);
+        let roll = &mut self.roll;
+        for k in 0..roll.len() {
+            if roll.episode_end[k] {
+                continue;
             }
+            let target = if k + n < roll.len() {
+                roll.values.row(k + n).to_vec()
+            } else {
+                last.row(k + n - roll.len()).to_vec()
+            };
+            roll.next_values.row_mut(k).copy_from_slice(&target);
         }
         Ok(finished)
     }
@@ -303,9 +308,9 @@ impl Trainer {
         let t2 = Instant::now();
         ensure!(
             [
-                stats.value_loss,
-                stats.policy_objective,
-                stats.diversity_loss
+                stats.minibatch_mean.value_loss,
+                stats.minibatch_mean.policy_objective,
+                stats.minibatch_mean.diversity_loss
             ]
             .iter()
             .all(|v| v.is_finite())
@@ -319,9 +324,9 @@ impl Trainer {
                     .all(|p| p.is_finite()),
             "training diverged at update {} (non-finite loss or parameters: value loss {}, policy objective {}, diversity {})",
             self.updates + 1,
-            stats.value_loss,
-            stats.policy_objective,
-            stats.diversity_loss
+            stats.minibatch_mean.value_loss,
+            stats.minibatch_mean.policy_objective,
+            stats.minibatch_mean.diversity_loss
         );
         self.rollout_seconds += (t1 - t0).as_secs_f64();
         self.update_seconds += (t2 - t1).as_secs_f64();
@@ -467,7 +472,7 @@ impl Trainer {
             obs_rms: self.obs_rms.clone(),
             rewards: self.rewards.clone(),
             rng: self.rng.clone(),
-            omega: self.omega.clone(),
+            omega: self.omega.as_slice().to_vec(),
         }
     }
 
@@ -493,7 +498,7 @@ impl Trainer {
                 && ckpt.learner.critic.mlp.output_dim() == d
                 && ckpt.learner.actor.head == t.learner.actor.head
                 && ckpt.obs_rms.mean.len() == od
-                && ckpt.omega.len() == t.omega.len(),
+                && ckpt.omega.len() == t.omega.as_slice().len(),
             "checkpoint does not fit {}: its networks take {} inputs for {} objectives, the env has {od} observations and {d} objectives",
             ckpt.env_id,
             ckpt.learner.actor.mlp.input_dim(),
@@ -503,7 +508,7 @@ impl Trainer {
         t.obs_rms = ckpt.obs_rms;
         t.rewards = ckpt.rewards;
         t.rng = ckpt.rng;
-        t.omega = ckpt.omega;
+        t.omega = Rows::from_flat(ckpt.omega, d);
         t.steps = ckpt.steps;
         t.start_steps = ckpt.steps;
         t.updates = ckpt.updates;

@@ -1,11 +1,12 @@
 //! The D3PO update (Algorithm 1, lines 15–27), top to bottom.
 
 use super::agent::{Actor, Critic, Head};
-use super::buffer::Rollout;
+use super::buffer::{Minibatch, Rollout};
 use super::config::{Config, Scalarization};
 use super::diagnostics::{cancellation_rate, conflict_prevalence};
 use super::diversity;
 use super::gae::{GaeInput, gae};
+use super::rows::Rows;
 use super::scalarize::{
     Surrogate, early_scalarization, late_stage_weighting, mid_vectorial_scalarization,
 };
@@ -15,23 +16,95 @@ use rand::Rng;
 use rand::seq::SliceRandom;
 use serde::Serialize;
 
-/// What one update did, averaged over its minibatches (logged per update).
+/// What one update did (one line of the metrics log, with the run's figures).
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct UpdateStats {
-    pub policy_objective: f64,
-    pub value_loss: f64,
-    pub entropy: f64,
-    pub diversity_loss: f64,
-    pub approx_kl: f64,
-    pub clip_fraction: f64,
+    /// Per-minibatch figures, averaged over all minibatches of all epochs.
+    #[serde(flatten)]
+    pub minibatch_mean: MinibatchStats,
     /// App. E: batch mean of 1 − |ω·A| / Σ ω_i|A_i| on the raw advantages.
     pub advantage_cancellation: f64,
     /// App. E: fraction of objective pairs with negative gradient cosine
     /// (first minibatch, before any step).
     pub gradient_conflict: f64,
+    /// Mean σ of the Gaussian head; 0 for a categorical head.
+    pub mean_std: f64,
+    /// Per objective, 1 − Var(G − V) / Var(G) of the rollout's values
+    /// against its GAE returns, before the update (CleanRL's
+    /// `explained_variance`); null where Var(G) = 0.
+    pub explained_variance: Vec<Option<f64>>,
+}
+
+/// The figures of one minibatch step.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct MinibatchStats {
+    pub policy_objective: f64,
+    pub value_loss: f64,
+    pub entropy: f64,
+    pub diversity_loss: f64,
+    pub approx_kl: f64,
+    /// Fraction of (sample, surrogate) terms on the clipped branch, where the
+    /// sample gives no gradient (with LSW, d terms per sample).
+    pub clip_fraction: f64,
+    /// CleanRL's `clipfrac`: fraction of samples with |ρ − 1| > ε, whatever
+    /// the advantage's sign.
+    pub ratio_clip_fraction: f64,
+    /// Gradient norms before clipping.
     pub actor_grad_norm: f64,
     pub critic_grad_norm: f64,
-    pub mean_std: f64,
+}
+
+impl MinibatchStats {
+    /// Every field once. The destructuring has no `..`, so a field added to
+    /// the struct and not here does not compile — the mean cannot skip it.
+    fn fields_mut(&mut self) -> [&mut f64; 9] {
+        let MinibatchStats {
+            policy_objective,
+            value_loss,
+            entropy,
+            diversity_loss,
+            approx_kl,
+            clip_fraction,
+            ratio_clip_fraction,
+            actor_grad_norm,
+            critic_grad_norm,
+        } = self;
+        [
+            policy_objective,
+            value_loss,
+            entropy,
+            diversity_loss,
+            approx_kl,
+            clip_fraction,
+            ratio_clip_fraction,
+            actor_grad_norm,
+            critic_grad_norm,
+        ]
+    }
+}
+
+/// Sum, then divide: the mean of the minibatch figures of one update.
+#[derive(Default)]
+struct MeanStats {
+    sum: MinibatchStats,
+    count: f64,
+}
+
+impl MeanStats {
+    fn add(&mut self, mut m: MinibatchStats) {
+        for (s, v) in self.sum.fields_mut().into_iter().zip(m.fields_mut()) {
+            *s += *v;
+        }
+        self.count += 1.0;
+    }
+
+    fn mean(mut self) -> MinibatchStats {
+        let n = self.count;
+        for s in self.sum.fields_mut() {
+            *s /= n;
+        }
+        self.sum
+    }
 }
 
 /// Actor, critic and their optimisers (separate Adams; the critic steps first
@@ -48,16 +121,11 @@ pub struct Learner {
 /// Minibatch working buffers, reused across the minibatches of an update.
 #[derive(Default)]
 struct Scratch {
-    x: Vec<f32>,
+    mb: Minibatch,
     /// The minibatch inputs, then the same rows with ω replaced by ω' (the
     /// diversity branch): both branches go through one forward/backward pass.
-    x_both: Vec<f32>,
-    actions: Vec<f32>,
-    logp_old: Vec<f32>,
-    adv: Vec<f32>,
-    ret: Vec<f32>,
-    omega: Vec<f32>,
-    omega_perturbed: Vec<f32>,
+    inputs_both: Rows,
+    omega_perturbed: Rows,
     actor_cache: MlpCache,
     critic_cache: MlpCache,
     actor_grads: Vec<f32>,
@@ -93,64 +161,46 @@ impl Learner {
     }
 
     pub fn update(&mut self, roll: &mut Rollout, cfg: &Config, rng: &mut impl Rng) -> UpdateStats {
-        let d = roll.dim;
-
         // Per-objective GAE on the unweighted (normalised) rewards (§4.2, Alg. 1 line 15).
         let input = GaeInput {
             rewards: &roll.rewards,
             values: &roll.values,
             next_values: &roll.next_values,
             episode_end: &roll.episode_end,
-            steps: roll.steps,
             envs: roll.envs,
-            dim: d,
         };
-        let (mut adv, mut ret) = (vec![0.0; roll.adv.len()], vec![0.0; roll.ret.len()]);
+        let (mut adv, mut ret) = (roll.adv.clone(), roll.ret.clone());
         gae(&input, cfg.gamma, cfg.gae_lambda, &mut adv, &mut ret);
         roll.adv = adv;
         roll.ret = ret;
-
         let mut stats = UpdateStats {
-            advantage_cancellation: cancellation_rate(&roll.adv, &roll.omega, d),
+            advantage_cancellation: cancellation_rate(&roll.adv, &roll.omega),
+            explained_variance: explained_variance(&roll.values, &roll.ret),
             ..UpdateStats::default()
         };
+
+        // K epochs over shuffled minibatches: critic step, then actor step (Alg. 1 lines 16–27).
         let mut s = Scratch::default();
         let mut order: Vec<usize> = (0..roll.len()).collect();
         let mb = cfg.minibatch_size().max(1);
-        let mut n = 0.0;
+        let mut mean = MeanStats::default();
         for epoch in 0..cfg.epochs {
             order.shuffle(rng);
             for (m, idx) in order.chunks(mb).enumerate() {
-                self.gather(roll, idx, &mut s);
+                s.mb.gather(roll, idx);
                 if epoch == 0 && m == 0 {
-                    stats.gradient_conflict = self.gradient_conflict(&mut s, d, cfg);
+                    stats.gradient_conflict = self.gradient_conflict(&mut s, cfg);
                 }
-                let (value_loss, critic_norm) = self.critic_step(&mut s, d, cfg);
-                let a = self.actor_step(&mut s, d, cfg, rng);
-                stats.value_loss += value_loss;
-                stats.critic_grad_norm += critic_norm;
-                stats.policy_objective += a.policy_objective;
-                stats.entropy += a.entropy;
-                stats.diversity_loss += a.diversity_loss;
-                stats.approx_kl += a.approx_kl;
-                stats.clip_fraction += a.clip_fraction;
-                stats.actor_grad_norm += a.grad_norm;
-                n += 1.0;
+                let (value_loss, critic_grad_norm) = self.critic_step(&mut s, cfg);
+                let actor = self.actor_step(&mut s, cfg, rng);
+                mean.add(MinibatchStats {
+                    value_loss,
+                    critic_grad_norm,
+                    ..actor
+                });
             }
         }
-        for v in [
-            &mut stats.value_loss,
-            &mut stats.critic_grad_norm,
-            &mut stats.policy_objective,
-            &mut stats.entropy,
-            &mut stats.diversity_loss,
-            &mut stats.approx_kl,
-            &mut stats.clip_fraction,
-            &mut stats.actor_grad_norm,
-        ] {
-            *v /= n;
-        }
-        // Mean σ of the Gaussian head; 0 for a categorical head (no std).
+        stats.minibatch_mean = mean.mean();
         let stds: Vec<f64> = self
             .actor
             .log_std
@@ -164,15 +214,26 @@ impl Learner {
         };
         stats
     }
+}
 
-    fn gather(&self, roll: &Rollout, idx: &[usize], s: &mut Scratch) {
-        Rollout::gather(&roll.inputs, roll.input_dim, idx, &mut s.x);
-        Rollout::gather(&roll.actions, roll.action_width, idx, &mut s.actions);
-        Rollout::gather(&roll.logp, 1, idx, &mut s.logp_old);
-        Rollout::gather(&roll.adv, roll.dim, idx, &mut s.adv);
-        Rollout::gather(&roll.ret, roll.dim, idx, &mut s.ret);
-        Rollout::gather(&roll.omega, roll.dim, idx, &mut s.omega);
-    }
+/// Per objective: 1 − Var(G − V)/Var(G) (population variances, as NumPy).
+fn explained_variance(values: &Rows, returns: &Rows) -> Vec<Option<f64>> {
+    let var = |x: &[f64]| {
+        let m = x.iter().sum::<f64>() / x.len().max(1) as f64;
+        x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / x.len().max(1) as f64
+    };
+    (0..returns.width())
+        .map(|i| {
+            let g: Vec<f64> = returns.column(i).map(f64::from).collect();
+            let resid: Vec<f64> = g
+                .iter()
+                .zip(values.column(i))
+                .map(|(g, v)| g - v as f64)
+                .collect();
+            let var_g = var(&g);
+            (var_g > 0.0).then(|| 1.0 - var(&resid) / var_g)
+        })
+        .collect()
 }
 
 /// The actor loss and its gradient (parameters, log-std).
@@ -182,30 +243,24 @@ struct ActorGradients {
     loss: f64,
     params: Vec<f32>,
     log_std: Vec<f32>,
-    step: ActorStep,
-}
-
-/// Per-minibatch actor figures.
-struct ActorStep {
-    policy_objective: f64,
-    entropy: f64,
-    diversity_loss: f64,
-    approx_kl: f64,
-    clip_fraction: f64,
-    grad_norm: f64,
+    /// The loss terms and diagnostics (no gradient norms yet).
+    figures: MinibatchStats,
 }
 
 impl Learner {
     /// Critic: L = c_v · mean_t (1/d) Σ_i (V_i(s, ω) − G_i)² on the unweighted
     /// returns (Alg. 1 lines 19–21); returns (loss, gradient norm before clipping).
-    fn critic_step(&mut self, s: &mut Scratch, d: usize, cfg: &Config) -> (f64, f64) {
-        let rows = s.omega.len() / d;
-        let v = self.critic.mlp.forward(&s.x, rows, &mut s.critic_cache);
+    fn critic_step(&mut self, s: &mut Scratch, cfg: &Config) -> (f64, f64) {
+        let (rows, d) = (s.mb.len(), s.mb.ret.width());
+        let v = self
+            .critic
+            .mlp
+            .forward(s.mb.inputs.as_slice(), rows, &mut s.critic_cache);
         let scale = cfg.value_coef / (rows * d) as f64;
         let mut loss = 0.0;
         let d_v: Vec<f32> = v
             .iter()
-            .zip(&s.ret)
+            .zip(s.mb.ret.as_slice())
             .map(|(&v, &g)| {
                 let e = v as f64 - g as f64;
                 loss += scale * e * e;
@@ -222,34 +277,23 @@ impl Learner {
     }
 
     /// Actor step: gradients of the actor loss, global-norm clip, Adam.
-    fn actor_step(
-        &mut self,
-        s: &mut Scratch,
-        d: usize,
-        cfg: &Config,
-        rng: &mut impl Rng,
-    ) -> ActorStep {
-        let mut g = self.actor_gradients(s, d, cfg, rng);
-        let grad_norm = clip_grad_norm(&mut [&mut g.params, &mut g.log_std], cfg.max_grad_norm);
+    fn actor_step(&mut self, s: &mut Scratch, cfg: &Config, rng: &mut impl Rng) -> MinibatchStats {
+        let mut g = self.actor_gradients(s, cfg, rng);
+        let actor_grad_norm =
+            clip_grad_norm(&mut [&mut g.params, &mut g.log_std], cfg.max_grad_norm);
         self.actor_opt.step(self.actor.mlp.params_mut(), &g.params);
         self.log_std_opt.step(&mut self.actor.log_std, &g.log_std);
         s.actor_grads = g.params; // the buffer, for the next minibatch
-        ActorStep {
-            grad_norm,
-            ..g.step
+        MinibatchStats {
+            actor_grad_norm,
+            ..g.figures
         }
     }
 
     /// Actor loss L = −Σ_i ω_i L_clip^(i) − β H + λ_div L_div (Eq. 3, Alg. 1
     /// lines 22–26) and its gradient.
-    fn actor_gradients(
-        &self,
-        s: &mut Scratch,
-        d: usize,
-        cfg: &Config,
-        rng: &mut impl Rng,
-    ) -> ActorGradients {
-        let rows = s.omega.len() / d;
+    fn actor_gradients(&self, s: &mut Scratch, cfg: &Config, rng: &mut impl Rng) -> ActorGradients {
+        let rows = s.mb.len();
         let k = self.actor.mlp.output_dim();
         let diversity_on = cfg.div_lambda > 0.0;
 
@@ -257,31 +301,34 @@ impl Learner {
         // B..2B on (s, ω') with ω' = Π_Δ(ω + N(0, σ²)) (Eq. 2), so one forward
         // and one backward pass serve both branches.
         let all = if diversity_on {
-            self.perturb_preferences(s, d, cfg, rng);
-            let out = self
-                .actor
-                .mlp
-                .forward(&s.x_both, 2 * rows, &mut s.actor_cache);
+            self.perturb_preferences(s, cfg, rng);
+            let out = self.actor.mlp.forward(
+                s.inputs_both.as_slice(),
+                2 * rows,
+                &mut s.actor_cache,
+            );
             out.to_vec()
         } else {
             self.actor
                 .mlp
-                .forward(&s.x, rows, &mut s.actor_cache)
+                .forward(s.mb.inputs.as_slice(), rows, &mut s.actor_cache)
                 .to_vec()
         };
         let (out, out_perturbed) = all.split_at(rows * k);
         // σ-dependent terms once per minibatch (log σ only moves at the Adam step).
         let std = DiagStd::new(&self.actor.log_std);
-        let ratio = self.ratios(&std, out, &s.actions, &s.logp_old);
+        let ratio = self.ratios(&std, out, &s.mb.actions, &s.mb.logp_old);
         let approx_kl = ratio.iter().map(|&r| (r - 1.0) - r.ln()).sum::<f64>() / rows as f64;
+        let ratio_clip_fraction =
+            ratio.iter().filter(|&&r| (r - 1.0).abs() > cfg.clip).count() as f64 / rows as f64;
 
         // Surrogate: where ω meets the clip (ES, MVS or LSW).
-        let sur = surrogate(cfg, &ratio, &s.adv, &s.omega, d);
+        let sur = surrogate(cfg, &ratio, &s.mb.adv, &s.mb.omega);
 
         // ∂L/∂(network output) and ∂L/∂log σ, accumulated term by term.
         // −J: ∂(−J)/∂log π_t = −(∂J/∂ρ_t) ρ_t.
         let (mut d_out, mut d_log_std) =
-            self.log_prob_output_grads(&std, out, &s.actions, &sur.d_ratio, &ratio, -1.0);
+            self.log_prob_output_grads(&std, out, &s.mb.actions, &sur.d_ratio, &ratio, -1.0);
         // Entropy bonus −β H.
         let entropy = match self.actor.head {
             Head::Gaussian { .. } => {
@@ -309,7 +356,7 @@ impl Learner {
             d_out.resize(2 * rows * k, 0.0);
             let (d_out, d_out_perturbed) = d_out.split_at_mut(rows * k);
             diversity_loss =
-                self.diversity(s, d, cfg, &std, out, out_perturbed, d_out, d_out_perturbed);
+                self.diversity(s, cfg, &std, out, out_perturbed, d_out, d_out_perturbed);
         }
 
         // Backward through both branches at once.
@@ -324,35 +371,33 @@ impl Learner {
             loss,
             params,
             log_std: d_log_std,
-            step: ActorStep {
+            figures: MinibatchStats {
                 policy_objective: sur.objective,
                 entropy,
                 diversity_loss,
                 approx_kl,
                 clip_fraction: sur.clip_fraction,
-                grad_norm: 0.0,
+                ratio_clip_fraction,
+                ..MinibatchStats::default()
             },
         }
     }
 
     /// Draws ω'_t = Π_Δ(ω_t + N(0, σ²)) for every row into `s.omega_perturbed`
-    /// and writes `s.x_both`: the minibatch inputs, then the same rows with ω'.
-    fn perturb_preferences(&self, s: &mut Scratch, d: usize, cfg: &Config, rng: &mut impl Rng) {
-        let rows = s.omega.len() / d;
-        let width = self.actor.mlp.input_dim();
-        s.omega_perturbed.resize(s.omega.len(), 0.0);
-        s.x_both.clear();
-        s.x_both.extend_from_slice(&s.x);
-        s.x_both.extend_from_slice(&s.x);
-        let x_perturbed = &mut s.x_both[rows * width..];
-        for t in 0..rows {
-            let (w, w2) = (
-                &s.omega[t * d..(t + 1) * d],
-                &mut s.omega_perturbed[t * d..(t + 1) * d],
-            );
+    /// and writes `s.inputs_both`: the minibatch inputs, then the same rows with ω'.
+    fn perturb_preferences(&self, s: &mut Scratch, cfg: &Config, rng: &mut impl Rng) {
+        let (rows, d) = (s.mb.len(), s.mb.omega.width());
+        s.omega_perturbed.clone_from(&s.mb.omega);
+        for (w, w2) in s.mb.omega.iter().zip(s.omega_perturbed.iter_mut()) {
             diversity::perturb(w, cfg.div_noise, rng, w2);
+        }
+        s.inputs_both.clone_from(&s.mb.inputs);
+        s.inputs_both.extend(&s.mb.inputs);
+        for (t, w2) in s.omega_perturbed.iter().enumerate() {
             // ω is the last d inputs of each row.
-            x_perturbed[(t + 1) * width - d..(t + 1) * width].copy_from_slice(w2);
+            let x = s.inputs_both.row_mut(rows + t);
+            let width = x.len();
+            x[width - d..].copy_from_slice(w2);
         }
     }
 
@@ -362,7 +407,6 @@ impl Learner {
     fn diversity(
         &self,
         s: &Scratch,
-        d: usize,
         cfg: &Config,
         std: &DiagStd,
         out: &[f32],
@@ -370,35 +414,31 @@ impl Learner {
         d_out: &mut [f32],
         d_out_perturbed: &mut [f32],
     ) -> f64 {
-        let rows = s.omega.len() / d;
         let k = self.actor.mlp.output_dim();
-        let mut kl = vec![0.0; rows];
         let n_act = match self.actor.head {
             Head::Gaussian { dim } => dim,
             Head::Categorical { n } => n,
         };
         let (mut lp, mut lq) = (vec![0.0; n_act], vec![0.0; n_act]);
         let kl_inv_var = std.kl_inv_var(cfg.div_std_floor);
-        for t in 0..rows {
-            let (a, b) = (&out[t * k..(t + 1) * k], &out2[t * k..(t + 1) * k]);
-            kl[t] = match self.actor.head {
+        let pairs = || out.chunks_exact(k).zip(out2.chunks_exact(k));
+        let kl: Vec<f64> = pairs()
+            .map(|(a, b)| match self.actor.head {
                 Head::Gaussian { .. } => gaussian::kl_shared_std(a, b, &kl_inv_var),
                 Head::Categorical { .. } => {
                     categorical::log_softmax(a, &mut lp);
                     categorical::log_softmax(b, &mut lq);
                     categorical::kl(&lp, &lq)
                 }
-            };
-        }
+            })
+            .collect();
         let (loss, d_kl) =
-            diversity::loss_and_grad(&kl, &s.omega, &s.omega_perturbed, d, cfg.div_alpha);
-        for t in 0..rows {
-            let scale = cfg.div_lambda * d_kl[t];
-            let (a, b) = (&out[t * k..(t + 1) * k], &out2[t * k..(t + 1) * k]);
-            let (ga, gb) = (
-                &mut d_out[t * k..(t + 1) * k],
-                &mut d_out_perturbed[t * k..(t + 1) * k],
-            );
+            diversity::loss_and_grad(&kl, &s.mb.omega, &s.omega_perturbed, cfg.div_alpha);
+        let grads = d_out
+            .chunks_exact_mut(k)
+            .zip(d_out_perturbed.chunks_exact_mut(k));
+        for (((a, b), (ga, gb)), &d_kl) in pairs().zip(grads).zip(&d_kl) {
+            let scale = cfg.div_lambda * d_kl;
             match self.actor.head {
                 Head::Gaussian { .. } => {
                     gaussian::kl_shared_std_grad(a, b, &kl_inv_var, scale, ga, gb)
@@ -414,21 +454,21 @@ impl Learner {
     }
 
     /// log π(a_t | s_t, ω_t) for each row of network outputs.
-    fn log_probs(&self, std: &DiagStd, out: &[f32], actions: &[f32]) -> Vec<f64> {
+    fn log_probs(&self, std: &DiagStd, out: &[f32], actions: &Rows) -> Vec<f64> {
         let k = self.actor.mlp.output_dim();
         match self.actor.head {
-            Head::Gaussian { dim } => out
+            Head::Gaussian { .. } => out
                 .chunks_exact(k)
-                .zip(actions.chunks_exact(dim))
+                .zip(actions.iter())
                 .map(|(o, a)| gaussian::log_prob(a, o, std))
                 .collect(),
             Head::Categorical { n } => {
                 let mut lp = vec![0.0; n];
                 out.chunks_exact(k)
-                    .zip(actions)
-                    .map(|(o, &a)| {
+                    .zip(actions.iter())
+                    .map(|(o, a)| {
                         categorical::log_softmax(o, &mut lp);
-                        lp[a as usize]
+                        lp[a[0] as usize]
                     })
                     .collect()
             }
@@ -437,10 +477,10 @@ impl Learner {
 
     /// The ratios ρ_t = π(a_t|s_t,ω_t) / π_old(a_t|s_t,ω_t) for the network
     /// outputs `out` of the minibatch rows.
-    fn ratios(&self, std: &DiagStd, out: &[f32], actions: &[f32], logp_old: &[f32]) -> Vec<f64> {
+    fn ratios(&self, std: &DiagStd, out: &[f32], actions: &Rows, logp_old: &Rows) -> Vec<f64> {
         self.log_probs(std, out, actions)
             .iter()
-            .zip(logp_old)
+            .zip(logp_old.as_slice())
             .map(|(&l, &o)| (l - o as f64).exp())
             .collect()
     }
@@ -452,7 +492,7 @@ impl Learner {
         &self,
         std: &DiagStd,
         out: &[f32],
-        actions: &[f32],
+        actions: &Rows,
         d_ratio: &[f64],
         ratio: &[f64],
         sign: f64,
@@ -461,21 +501,17 @@ impl Learner {
         let mut d_out = vec![0.0f32; out.len()];
         let mut d_log_std = vec![0.0f32; self.actor.log_std.len()];
         let mut lp = Vec::new();
-        for (t, (o, g)) in out
-            .chunks_exact(k)
-            .zip(d_out.chunks_exact_mut(k))
-            .enumerate()
-        {
+        let rows = out.chunks_exact(k).zip(d_out.chunks_exact_mut(k));
+        for (t, ((o, g), a)) in rows.zip(actions.iter()).enumerate() {
             let scale = sign * d_ratio[t] * ratio[t];
             match self.actor.head {
-                Head::Gaussian { dim } => {
-                    let a = &actions[t * dim..(t + 1) * dim];
+                Head::Gaussian { .. } => {
                     gaussian::log_prob_grad(a, o, std, scale, g, &mut d_log_std);
                 }
                 Head::Categorical { n } => {
                     lp.resize(n, 0.0);
                     categorical::log_softmax(o, &mut lp);
-                    categorical::log_prob_grad(&lp, actions[t] as usize, scale, g);
+                    categorical::log_prob_grad(&lp, a[0] as usize, scale, g);
                 }
             }
         }
@@ -484,26 +520,33 @@ impl Learner {
 
     /// App. E: gradients of each objective's own clipped surrogate
     /// (normalised advantage, unweighted), pairwise cosine < 0 counted.
-    fn gradient_conflict(&self, s: &mut Scratch, d: usize, cfg: &Config) -> f64 {
+    fn gradient_conflict(&self, s: &mut Scratch, cfg: &Config) -> f64 {
+        let (rows, d) = (s.mb.len(), s.mb.omega.width());
         if d < 2 {
             return 0.0;
         }
-        let rows = s.omega.len() / d;
         let out = self
             .actor
             .mlp
-            .forward(&s.x, rows, &mut s.actor_cache)
+            .forward(s.mb.inputs.as_slice(), rows, &mut s.actor_cache)
             .to_vec();
         let std = DiagStd::new(&self.actor.log_std);
-        let ratio = self.ratios(&std, &out, &s.actions, &s.logp_old);
+        let ratio = self.ratios(&std, &out, &s.mb.actions, &s.mb.logp_old);
         let mut grads = Vec::with_capacity(d);
         for i in 0..d {
             // Objective i alone: ω = e_i in the LSW surrogate.
-            let mut one_hot = vec![0.0f32; rows * d];
-            (0..rows).for_each(|t| one_hot[t * d + i] = 1.0);
-            let sur = late_stage_weighting(&ratio, &s.adv, &one_hot, d, cfg.clip, true);
+            let mut one_hot = Rows::zeros(rows, d);
+            one_hot.iter_mut().for_each(|w| w[i] = 1.0);
+            let sur = late_stage_weighting(
+                &ratio,
+                s.mb.adv.as_slice(),
+                one_hot.as_slice(),
+                d,
+                cfg.clip,
+                true,
+            );
             let (d_out, d_log_std) =
-                self.log_prob_output_grads(&std, &out, &s.actions, &sur.d_ratio, &ratio, 1.0);
+                self.log_prob_output_grads(&std, &out, &s.mb.actions, &sur.d_ratio, &ratio, 1.0);
             let mut g = vec![0.0; self.actor.mlp.params().len()];
             self.actor.mlp.backward(&mut s.actor_cache, &d_out, &mut g);
             g.extend_from_slice(&d_log_std);
@@ -514,7 +557,8 @@ impl Learner {
 }
 
 /// Dispatches to the configured scalarisation.
-fn surrogate(cfg: &Config, ratio: &[f64], adv: &[f32], omega: &[f32], d: usize) -> Surrogate {
+fn surrogate(cfg: &Config, ratio: &[f64], adv: &Rows, omega: &Rows) -> Surrogate {
+    let (adv, omega, d) = (adv.as_slice(), omega.as_slice(), adv.width());
     match cfg.scalarization {
         Scalarization::Es => early_scalarization(ratio, adv, omega, d, cfg.clip, cfg.norm_adv),
         Scalarization::Mvs => mid_vectorial_scalarization(ratio, adv, omega, d, cfg.clip),
@@ -534,24 +578,38 @@ mod tests {
     fn batch(actor: &Actor, rows: usize, d: usize, rng: &mut ChaCha8Rng) -> Scratch {
         let width = actor.mlp.input_dim();
         let mut s = Scratch::default();
+        let mb = &mut s.mb;
+        (mb.inputs, mb.omega, mb.adv) = (
+            Rows::zeros(0, width),
+            Rows::zeros(0, d),
+            Rows::zeros(0, d),
+        );
         for _ in 0..rows {
             let mut w: Vec<f32> = (0..d).map(|_| rng.random::<f32>() + 0.05).collect();
             let sum: f32 = w.iter().sum();
             w.iter_mut().for_each(|x| *x /= sum);
-            s.x.extend((0..width - d).map(|_| rng.random::<f32>() * 2.0 - 1.0));
-            s.x.extend_from_slice(&w);
-            s.omega.extend_from_slice(&w);
-            s.adv
-                .extend((0..d).map(|_| rng.random::<f32>() * 2.0 - 1.0));
+            let mut x: Vec<f32> = (0..width - d)
+                .map(|_| rng.random::<f32>() * 2.0 - 1.0)
+                .collect();
+            x.extend_from_slice(&w);
+            mb.inputs.push(&x);
+            mb.omega.push(&w);
+            let a: Vec<f32> = (0..d).map(|_| rng.random::<f32>() * 2.0 - 1.0).collect();
+            mb.adv.push(&a);
         }
-        let out = actor.mlp.forward(&s.x, rows, &mut s.actor_cache).to_vec();
-        s.actions = vec![0.0; rows * actor.action_width()];
+        let out = actor
+            .mlp
+            .forward(mb.inputs.as_slice(), rows, &mut s.actor_cache)
+            .to_vec();
+        let mut actions = vec![0.0; rows * actor.action_width()];
         let mut logp = vec![0.0; rows];
-        actor.sample(&out, rng, &mut s.actions, &mut logp);
-        s.logp_old = logp
+        actor.sample(&out, rng, &mut actions, &mut logp);
+        mb.actions = Rows::from_flat(actions, actor.action_width());
+        let logp_old = logp
             .iter()
             .map(|l| l + (rng.random::<f32>() - 0.5) * 1.0)
             .collect();
+        mb.logp_old = Rows::from_flat(logp_old, 1);
         s
     }
 
@@ -573,11 +631,11 @@ mod tests {
         cfg.div_std_floor = 1e-3; // below σ: the floor is inactive
         let mut s = batch(&learner.actor, 16, d, &mut rng);
         let loss_at = |l: &Learner, s: &mut Scratch| {
-            l.actor_gradients(s, d, &cfg, &mut ChaCha8Rng::seed_from_u64(5))
+            l.actor_gradients(s, &cfg, &mut ChaCha8Rng::seed_from_u64(5))
                 .loss
         };
-        let g = learner.actor_gradients(&mut s, d, &cfg, &mut ChaCha8Rng::seed_from_u64(5));
-        let cf = g.step.clip_fraction;
+        let g = learner.actor_gradients(&mut s, &cfg, &mut ChaCha8Rng::seed_from_u64(5));
+        let cf = g.figures.clip_fraction;
         assert!(
             cf > 0.0 && cf < 1.0,
             "both branches exercised: clip fraction {cf}"
@@ -629,6 +687,24 @@ mod tests {
     }
 
     #[test]
+    fn explained_variance_by_hand() {
+        // Objective 0: G = 1..4, V = (1, 2, 3, 3): residual variance 0.1875,
+        // Var(G) = 1.25 → 0.85. Objective 1: V = G → 1. Objective 2: G constant → none.
+        let returns = Rows::from_flat(
+            vec![1.0, 5.0, 2.0, 2.0, 6.0, 2.0, 3.0, 7.0, 2.0, 4.0, 8.0, 2.0],
+            3,
+        );
+        let values = Rows::from_flat(
+            vec![1.0, 5.0, 0.0, 2.0, 6.0, 1.0, 3.0, 7.0, 2.0, 3.0, 8.0, 3.0],
+            3,
+        );
+        let ev = explained_variance(&values, &returns);
+        assert!((ev[0].unwrap() - 0.85).abs() < 1e-12, "{ev:?}");
+        assert_eq!(ev[1], Some(1.0));
+        assert_eq!(ev[2], None);
+    }
+
+    #[test]
     fn critic_step_reduces_its_loss_on_a_fixed_batch() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let d = 2;
@@ -638,14 +714,12 @@ mod tests {
         let cfg = Config::preset(Preset::Paper);
         let mut s = batch(&learner.actor, 32, d, &mut rng);
         // Targets: a smooth function of the inputs, different per objective.
-        s.ret =
-            s.x.chunks_exact(3 + d)
-                .flat_map(|x| [x[0] + x[3], x[1] * x[4]])
-                .collect();
-        let first = learner.critic_step(&mut s, d, &cfg).0;
+        let targets = s.mb.inputs.iter().flat_map(|x| [x[0] + x[3], x[1] * x[4]]);
+        s.mb.ret = Rows::from_flat(targets.collect(), d);
+        let first = learner.critic_step(&mut s, &cfg).0;
         let mut last = first;
         for _ in 0..300 {
-            last = learner.critic_step(&mut s, d, &cfg).0;
+            last = learner.critic_step(&mut s, &cfg).0;
         }
         assert!(last < 0.1 * first, "critic loss {first} → {last}");
     }
