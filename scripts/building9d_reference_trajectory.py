@@ -8,6 +8,9 @@ scripted actions, and writes
     d3po-train/tests/data/building9d_reference_matrices.csv  (zone order, A_d, B_d)
     d3po-train/tests/data/building9d_reference_hot_start.csv (a second episode: start
         hour 200, T_initial 45 degC, random actions)
+    d3po-train/tests/data/building9d_reference_unclipped.csv (a third episode: start
+        hour 60, actions outside [-1, 1], which the reference does not clip; the
+        native env's clip_actions=false)
 which d3po-train/tests/building9d.rs replays against the native env.
 
 This is a data-preparation script, not run in CI. It needs a throwaway venv:
@@ -50,6 +53,8 @@ ACTION_SEED = 20250101
 HOT_START_HOUR = 200
 HOT_T_INITIAL = 45.0
 HOT_ACTION_SEED = 20250102
+WIDE_START_HOUR = 60
+WIDE_ACTION_SEED = 20250103
 
 
 def reference_sources(args):
@@ -81,6 +86,15 @@ def random_actions(np):
     """Uniform random actions rounded to 3 decimals, for the whole episode."""
     rng = np.random.default_rng(HOT_ACTION_SEED)
     return [row.copy() for row in np.round(rng.uniform(-1.0, 1.0, size=(EPISODE, 23)), 3)]
+
+
+def wide_actions(np):
+    """Out-of-bound actions: 24 h at +2.5 and 24 h at -2.5 (beyond the 8 kW of
+    the Box), then uniform in [-3, 3] rounded to 3 decimals."""
+    rng = np.random.default_rng(WIDE_ACTION_SEED)
+    actions = [np.full(23, 2.5) for _ in range(24)] + [np.full(23, -2.5) for _ in range(24)]
+    random_part = np.round(rng.uniform(-3.0, 3.0, size=(EPISODE - len(actions), 23)), 3)
+    return actions + [row.copy() for row in random_part]
 
 
 def record(np, env, actions, reset_options):
@@ -169,6 +183,8 @@ def main():
         # state bound (T_initial reset option), with random actions throughout.
         env_building.random = FixedRandom(HOT_START_HOUR)
         hot_rows = record(np, env, random_actions(np), {"T_initial": np.full(23, HOT_T_INITIAL)})
+        env_building.random = FixedRandom(WIDE_START_HOUR)
+        wide_rows = record(np, env, wide_actions(np), None)
 
     versions = (f"numpy {np.__version__}, scipy {scipy.__version__}, pvlib {pvlib.__version__}, "
                 f"gymnasium {gymnasium.__version__}, python {sys.version.split()[0]}")
@@ -192,6 +208,15 @@ def main():
     ] + header[3:]
     write(os.path.join(args.out_dir, "building9d_reference_hot_start.csv"),
           hot_header + [",".join(r) for r in hot_rows])
+
+    wide_header = header[:2] + [
+        f"# start hour {WIDE_START_HOUR}; carbon/price noise off (random.gauss -> 0); step -1 is "
+        "the reset observation; then 24 steps all +2.5, 24 all -2.5, "
+        f"{EPISODE - 48} uniform in [-3, 3] (numpy default_rng({WIDE_ACTION_SEED}), 3 decimals): "
+        "out-of-bound actions, which the reference passes to its dynamics unclipped",
+    ] + header[3:]
+    write(os.path.join(args.out_dir, "building9d_reference_unclipped.csv"),
+          wide_header + [",".join(r) for r in wide_rows])
 
     mheader = [
         "# Zone order (sorted by centroid Z), A_d (23x23) and B_d (23x27) of the reference, "

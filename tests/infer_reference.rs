@@ -101,6 +101,7 @@ impl Reference {
             .map(|(k, &m)| match squash {
                 Squash::Clip => m.clamp(self.low[k], self.high[k]),
                 Squash::Tanh => self.low[k] + 0.5 * (m.tanh() + 1.0) * (self.high[k] - self.low[k]),
+                Squash::Identity => m,
             })
             .collect()
     }

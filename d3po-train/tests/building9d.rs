@@ -25,6 +25,9 @@ const TRAJECTORY: &str = include_str!("data/building9d_reference.csv");
 /// Second episode: start hour 200 (the latest the reference draws), initial
 /// temperature 45 °C (above the state bound), random actions throughout.
 const HOT_START: &str = include_str!("data/building9d_reference_hot_start.csv");
+/// Third episode: start hour 60, actions outside [−1, 1] (±2.5 held for a
+/// day each, then uniform in [−3, 3]), which the reference does not clip.
+const UNCLIPPED: &str = include_str!("data/building9d_reference_unclipped.csv");
 const MATRICES: &str = include_str!("data/building9d_reference_matrices.csv");
 const START_HOUR: usize = 137;
 const N_INPUTS: usize = N_ZONES + 4;
@@ -342,6 +345,54 @@ fn recorded_hot_start_episode_replays() {
         env,
         200,
     );
+}
+
+#[test]
+fn recorded_out_of_bound_episode_replays_with_clip_actions_off() {
+    let options = EnvOptions::new()
+        .with("start_hour", 60)
+        .with("weather_noise", false)
+        .with("clip_actions", false);
+    let env = Building9d::new(options).expect("valid options");
+    replay(
+        "start 60, out-of-bound actions, clip_actions=false",
+        UNCLIPPED,
+        env,
+        60,
+    );
+}
+
+#[test]
+fn out_of_bound_actions_are_clipped_by_default_and_passed_through_when_asked() {
+    let rows = trajectory(UNCLIPPED);
+    let first = &rows[1];
+    assert!(first.action.iter().all(|&a| a == 2.5), "the fixture starts at +2.5");
+    let step_once = |options: &[&str]| {
+        let mut env = env_with(options).expect("valid options");
+        let (mut obs, mut reward) = ([0.0; OBS_DIM], [0.0; N_REWARDS]);
+        env.reset(Some(0), &mut obs).expect("reset");
+        env.step(Action::Continuous(&first.action), &mut obs, &mut reward)
+            .expect("step");
+        reward
+    };
+    let base = ["start_hour=60", "weather_noise=false"];
+    let unclipped = step_once(&[base[0], base[1], "clip_actions=false"]);
+    let clipped = step_once(&base);
+    // Energy of floor 0 (9 zones): (180 − 9·|a|)/20, with |a| = 2.5 or its clip 1.
+    assert_eq!(unclipped[3], ((180.0 - 9.0 * 2.5) / 20.0f64) as f32 as f64);
+    assert_eq!(clipped[3], ((180.0 - 9.0) / 20.0f64) as f32 as f64);
+    assert_eq!(unclipped[3], first.reward[3], "the reference does not clip");
+    // Unclipped, an infinite component is an error (the clip made it ±1).
+    let mut env = env_with(&[base[0], base[1], "clip_actions=false"]).expect("valid");
+    let (mut obs, mut reward) = ([0.0; OBS_DIM], [0.0; N_REWARDS]);
+    env.reset(Some(0), &mut obs).expect("reset");
+    let mut a = [0.0; N_ZONES];
+    a[4] = f64::INFINITY;
+    let err = env
+        .step(Action::Continuous(&a), &mut obs, &mut reward)
+        .expect_err("infinite action");
+    assert!(err.to_string().contains("component 4 is inf"), "{err}");
+    assert!(env_with(&["clip_actions=maybe"]).is_err());
 }
 
 // ---------------------------------------------------------------- options

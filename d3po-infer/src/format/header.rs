@@ -28,6 +28,10 @@ pub enum Squash {
     Clip,
     /// `low + (tanh(x) + 1) / 2 · (high − low)`.
     Tanh,
+    /// `x` unchanged: for a plant that takes any finite action, where the
+    /// bounds are nominal (building-9d with `clip_actions=false`, as the
+    /// reference environment). Tag 2; readers before it reject the header.
+    Identity,
 }
 
 /// Hidden-layer non-linearity.

@@ -349,6 +349,7 @@ impl<'a> Policy<'a> {
                 // max/min, not clamp: never panics, and lo ≤ hi is validated.
                 Squash::Clip => a.max(lo).min(hi),
                 Squash::Tanh => lo + 0.5 * (tanh::fast_tanh(*a) + 1.0) * (hi - lo),
+                Squash::Identity => *a,
             };
         }
     }

@@ -158,7 +158,8 @@ fn spec_json(spec: &EnvSpec, python: bool) -> serde_json::Value {
     let action = match &spec.action_space {
         ActionSpace::Discrete { n } => serde_json::json!({ "type": "discrete", "n": n }),
         ActionSpace::Box(b) => serde_json::json!({
-            "type": "box", "dim": b.dim(), "low": b.low, "high": b.high, "note": note
+            "type": "box", "dim": b.dim(), "low": b.low, "high": b.high,
+            "clipped_by_env": spec.clips_actions, "note": note
         }),
     };
     serde_json::json!({

@@ -144,6 +144,7 @@ impl DeepSeaTreasure {
                 // Same examples: MORecordEpisodeStatistics(gamma=0.99).
                 gamma: 0.99,
                 max_episode_steps: None,
+                clips_actions: true,
             },
             map: match map {
                 DstMap::Convex => &CONVEX_MAP,

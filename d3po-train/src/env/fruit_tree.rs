@@ -65,6 +65,7 @@ impl FruitTree {
                 // Same example: MORecordEpisodeStatistics(gamma=1.0), pareto_front(gamma=1.0).
                 gamma: 1.0,
                 max_episode_steps: None,
+                clips_actions: true,
             },
             depth,
             leaves,

@@ -213,6 +213,7 @@ impl Minecart {
                 // The D3PO paper, App. I (morl-baselines' examples use 0.98).
                 gamma: 0.99,
                 max_episode_steps: None,
+                clips_actions: true,
             },
             rng: seeding::unseeded(),
             mines: if deterministic {

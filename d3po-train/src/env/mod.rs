@@ -114,6 +114,10 @@ pub struct EnvSpec {
     pub gamma: f64,
     /// Episode limit applied by the registry (truncation), if any.
     pub max_episode_steps: Option<usize>,
+    /// A continuous action outside the Box is clipped to it by the env (every
+    /// env but building-9d with `clip_actions=false`, whose bounds are
+    /// nominal). An exported model treats its mean the same way.
+    pub clips_actions: bool,
 }
 
 impl EnvSpec {

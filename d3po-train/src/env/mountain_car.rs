@@ -91,6 +91,7 @@ impl MoMountainCar {
                 // Ours: the paper's discrete-env value (App. I), no source for this env.
                 gamma: 0.99,
                 max_episode_steps: None,
+                clips_actions: true,
             },
             rng: seeding::unseeded(),
             position: 0.0,

@@ -118,6 +118,7 @@ impl ResourceGathering {
                 // Ours: the paper's discrete-env value (App. I), no source for this env.
                 gamma: 0.99,
                 max_episode_steps: None,
+                clips_actions: true,
             },
             rng: seeding::unseeded(),
             pos: HOME,

@@ -47,7 +47,9 @@ pub fn encode(
         (Head::Gaussian { dim }, ActionSpace::Box(_)) => d3po_infer::ActionSpace::Continuous {
             dim: *dim as u32,
             squash: match squash {
-                ActionSquash::Clip => Squash::Clip,
+                // The mean is treated as the env treats a sample.
+                ActionSquash::Clip if spec.clips_actions => Squash::Clip,
+                ActionSquash::Clip => Squash::Identity,
                 ActionSquash::Tanh => Squash::Tanh,
             },
         },

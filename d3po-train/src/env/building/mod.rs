@@ -8,11 +8,14 @@
 //!   intensity, electricity price — each clipped to the reference's bounds
 //!   and min-max scaled.
 //! * Action (23, Box[-1, 1]): HVAC power per zone as a fraction of 8 kW
-//!   (negative cools). Components outside [-1, 1] (±∞ included) are clipped
-//!   before they reach the dynamics *and* the energy/ramp rewards; the
-//!   reference does not clip, so the two agree only for in-bound actions.
-//!   A wrong length, a NaN or a discrete action is a `BadAction` error and
-//!   leaves the episode untouched.
+//!   (negative cools). By default components outside [-1, 1] (±∞ included)
+//!   are clipped before they reach the dynamics *and* the energy/ramp
+//!   rewards: a deployed controller cannot ask for more than the plant has.
+//!   `clip_actions=false` gives the reference's semantics instead (C-MORL
+//!   passes any finite action through; the paper's numbers were obtained
+//!   that way). A wrong length, a NaN (or, unclipped, an infinite) component
+//!   or a discrete action is a `BadAction` error and leaves the episode
+//!   untouched.
 //! * Reward (9): comfort, energy and ramping for each of three floors.
 //! * 480 hourly steps from a start hour drawn uniformly in 1..=200; the
 //!   last step reports terminated and truncated together, and stepping on
@@ -24,7 +27,7 @@
 //! Options: `start_hour=H` (fixed start, 0..=264), `weather_noise=true|false`
 //! (the per-reset N(0, 0.02) noise on the carbon and price signals),
 //! `initial_temp=T` (°C, the reference's `T_initial` reset option; default
-//! 20).
+//! 20), `clip_actions=true|false` (default true, see above).
 
 mod data;
 mod linalg;
@@ -190,6 +193,8 @@ struct Settings {
     start_hour: Option<usize>,
     weather_noise: bool,
     initial_temp: f64,
+    /// Clip actions to [−1, 1] (ours) or pass finite ones through (the reference).
+    clip_actions: bool,
 }
 
 /// The Building-9d environment. Create with [`Building9d::new`] or [`make`].
@@ -219,7 +224,8 @@ pub fn make(options: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
 
 impl Building9d {
     /// Option keys this environment accepts.
-    pub const OPTION_KEYS: [&'static str; 3] = ["start_hour", "weather_noise", "initial_temp"];
+    pub const OPTION_KEYS: [&'static str; 4] =
+        ["start_hour", "weather_noise", "initial_temp", "clip_actions"];
 
     /// Creates the environment; see the module docs for the options.
     pub fn new(mut options: EnvOptions) -> Result<Self, EnvError> {
@@ -244,16 +250,21 @@ impl Building9d {
         };
         let weather_noise = options.take_bool(ENV_ID, "weather_noise", true)?;
         let initial_temp = options.take_f64(ENV_ID, "initial_temp", TARGET_TEMP)?;
+        let clip_actions = options.take_bool(ENV_ID, "clip_actions", true)?;
         options.finish(ENV_ID, &Self::OPTION_KEYS)?;
         let noise = Normal::new(0.0, SIGNAL_NOISE_STD)
             .map_err(|e| EnvError::Other(format!("{ENV_ID}: {e}")))?;
         Ok(Building9d {
-            spec: spec(),
+            spec: EnvSpec {
+                clips_actions: clip_actions,
+                ..spec()
+            },
             model,
             settings: Settings {
                 start_hour,
                 weather_noise,
                 initial_temp,
+                clip_actions,
             },
             rng: seeding::unseeded(),
             noise,
@@ -308,8 +319,12 @@ impl Building9d {
         }
     }
 
-    /// Validates and clips an action into `out`.
-    fn clipped_action(action: Action<'_>, out: &mut [f64; N_ZONES]) -> Result<(), EnvError> {
+    /// Validates an action and writes it into `out`, clipped to [−1, 1] if `clip`.
+    fn checked_action(
+        action: Action<'_>,
+        clip: bool,
+        out: &mut [f64; N_ZONES],
+    ) -> Result<(), EnvError> {
         let bad = |message: String| EnvError::BadAction {
             env: ENV_ID.to_string(),
             message,
@@ -329,7 +344,13 @@ impl Building9d {
             if v.is_nan() {
                 return Err(bad(format!("action component {k} is NaN")));
             }
-            *o = v.clamp(-1.0, 1.0);
+            if !clip && v.is_infinite() {
+                return Err(bad(format!(
+                    "action component {k} is {v}: with clip_actions=false every \
+                     component must be finite"
+                )));
+            }
+            *o = if clip { v.clamp(-1.0, 1.0) } else { v };
         }
         Ok(())
     }
@@ -357,7 +378,7 @@ impl Building9d {
     }
 }
 
-/// The environment's spec.
+/// The environment's spec (with the default `clip_actions=true`).
 pub fn spec() -> EnvSpec {
     EnvSpec {
         id: ENV_ID.to_string(),
@@ -367,6 +388,7 @@ pub fn spec() -> EnvSpec {
         ref_point: vec![0.0; N_OBJECTIVES],
         gamma: 1.0,
         max_episode_steps: Some(EPISODE_STEPS),
+        clips_actions: true,
     }
 }
 
@@ -426,7 +448,7 @@ impl MoEnv for Building9d {
         self.check_buffer("observation buffer", obs.len(), OBS_DIM)?;
         self.check_buffer("reward buffer", reward.len(), N_OBJECTIVES)?;
         let mut a = [0.0; N_ZONES];
-        Self::clipped_action(action, &mut a)?;
+        Self::checked_action(action, self.settings.clip_actions, &mut a)?;
 
         // Step t uses the weather of hour start + t, the same hour that
         // reset (t = 0) or the previous step showed.

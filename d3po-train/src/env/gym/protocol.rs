@@ -185,6 +185,7 @@ impl Hello {
             ref_point,
             gamma,
             max_episode_steps: limit,
+            clips_actions: true,
         })
     }
 }
@@ -240,6 +241,7 @@ mod tests {
             reward_low: vec![-2.0; d],
             reward_high: vec![1.0; d],
             max_episode_steps: Some(50),
+            clips_actions: true,
             versions: Default::default(),
         }
     }
