@@ -29,12 +29,31 @@ pub enum RewardNorm {
     None,
 }
 
+/// Whose statistics scale the per-objective signals (rewards before GAE,
+/// advantages inside the LSW surrogate).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum NormScope {
+    /// Each objective by its own std: every objective gets unit scale, so
+    /// ω weights normalised signals (the authors' code).
+    Objective,
+    /// All objectives by one shared std (the root of the mean of their
+    /// variances), each still centred on its own mean: the objectives keep
+    /// their relative units, so ω trades raw returns as EU and HV measure
+    /// them (App. F defines LSW on raw advantages; one common factor only
+    /// sets the step size).
+    Shared,
+}
+
 /// How a Gaussian sample becomes an env action.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum ActionSquash {
     /// The sample goes to the env as is and the env clips it to its bounds
-    /// (CleanRL / the authors' code). The exported model clips its mean.
+    /// (CleanRL / the authors' code). The exported model clips its mean —
+    /// or, for an env that does not clip (`EnvSpec::clips_actions`, e.g.
+    /// building-9d with `clip_actions=false`), passes it through, as the env
+    /// did with the samples.
     Clip,
     /// `low + (tanh(u) + 1)/2 · (high − low)`: always inside the bounds, so
     /// the mean cannot drift beyond them. PPO ratios, entropy and the
@@ -88,6 +107,9 @@ pub struct Config {
     /// Clip of normalised rewards (and of normalised observations).
     pub clip_norm: f64,
     pub norm_adv: bool,
+    /// Per-objective or shared scale for reward and (LSW) advantage normalisation.
+    #[serde(default = "default_scope")]
+    pub norm_scope: NormScope,
     /// Decay the learning rate linearly to 0 over the run's `--steps`
     /// (CleanRL's `anneal_lr`; not in App. J, off in both presets).
     #[serde(default)]
@@ -103,6 +125,10 @@ pub struct Config {
     pub eval_prefs: usize,
     /// Deterministic episodes per preference.
     pub eval_episodes: usize,
+}
+
+fn default_scope() -> NormScope {
+    NormScope::Objective
 }
 
 fn default_squash() -> ActionSquash {
@@ -136,6 +162,7 @@ impl Config {
                 reward_norm: RewardNorm::Return,
                 clip_norm: 10.0,
                 norm_adv: true,
+                norm_scope: NormScope::Objective,
                 action_squash: ActionSquash::Clip,
                 lr_anneal: false,
                 pref_concentration: 1.0,

@@ -11,6 +11,24 @@
 //! * [`diagnostics`] — advantage cancellation and gradient conflict (App. E).
 //! * [`update`] — the update, top to bottom.
 //! * [`trainer`] — rollouts, updates, evaluation, export: a whole run.
+//!
+//! # Deviations from the paper
+//!
+//! Two places where the code does something Eq. 2 does not say, both in the
+//! diversity term's Gaussian KL (`nn::gaussian::kl_shared_std`):
+//!
+//! 1. **σ floor.** The KL between two Gaussians that share σ is
+//!    Σ (μ − μ′)² / (2σ²); it is computed with σ̃ = max(σ, `div_std_floor`)
+//!    (default 0.05). Without it the term grows like 1/σ² as the policy's std
+//!    shrinks, and the squared residual of Eq. 2 explodes late in a run.
+//! 2. **Stop-gradient on log σ.** σ̃ is a constant inside that KL: the
+//!    diversity term moves the *means* apart (how the action changes with ω),
+//!    not the exploration noise, which only the surrogate and the entropy
+//!    bonus move.
+//!
+//! Choices the paper leaves open (how App. J's batch is read, normalisation
+//! scopes, …) are configuration, not deviations: [`config`] documents each,
+//! and `docs/RESULTS.md` gives the evidence for the defaults.
 
 pub mod agent;
 pub mod buffer;
@@ -24,5 +42,5 @@ pub mod scalarize;
 pub mod trainer;
 pub mod update;
 
-pub use config::{ActionSquash, Config, Preset, RewardNorm, Scalarization};
+pub use config::{ActionSquash, Config, NormScope, Preset, RewardNorm, Scalarization};
 pub use update::{Learner, MinibatchStats, UpdateStats};

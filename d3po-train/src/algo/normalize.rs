@@ -1,6 +1,6 @@
 //! Running statistics for observation and per-objective reward normalisation.
 
-use super::config::RewardNorm;
+use super::config::{NormScope, RewardNorm};
 
 const EPS: f64 = 1e-8;
 
@@ -56,6 +56,8 @@ impl RunningMeanStd {
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct RewardNormalizer {
     mode: RewardNorm,
+    #[serde(default = "objective_scope")]
+    scope: NormScope,
     gamma: f64,
     clip: f64,
     dim: usize,
@@ -64,10 +66,22 @@ pub struct RewardNormalizer {
     returns: Vec<f64>,
 }
 
+fn objective_scope() -> NormScope {
+    NormScope::Objective
+}
+
 impl RewardNormalizer {
-    pub fn new(mode: RewardNorm, dim: usize, num_envs: usize, gamma: f64, clip: f64) -> Self {
+    pub fn new(
+        mode: RewardNorm,
+        scope: NormScope,
+        dim: usize,
+        num_envs: usize,
+        gamma: f64,
+        clip: f64,
+    ) -> Self {
         Self {
             mode,
+            scope,
             gamma,
             clip,
             dim,
@@ -87,14 +101,23 @@ impl RewardNormalizer {
                     *g = self.gamma * *g + r;
                 }
                 self.stats.update(&self.returns, done.len());
+                let shared = self.shared_var();
                 for (k, r) in rewards.iter_mut().enumerate() {
-                    let var = self.stats.var[k % self.dim];
+                    let var = shared.unwrap_or(self.stats.var[k % self.dim]);
                     *r = (*r / (var + EPS).sqrt()).clamp(-self.clip, self.clip);
                 }
             }
             RewardNorm::Reward => {
                 self.stats.update(rewards, done.len());
-                self.stats.normalize(rewards, self.clip);
+                match self.shared_var() {
+                    None => self.stats.normalize(rewards, self.clip),
+                    Some(var) => {
+                        for (k, r) in rewards.iter_mut().enumerate() {
+                            let mean = self.stats.mean[k % self.dim];
+                            *r = ((*r - mean) / (var + EPS).sqrt()).clamp(-self.clip, self.clip);
+                        }
+                    }
+                }
             }
         }
         for (i, &d) in done.iter().enumerate() {
@@ -102,6 +125,14 @@ impl RewardNormalizer {
                 self.returns[i * self.dim..(i + 1) * self.dim].fill(0.0);
             }
         }
+    }
+}
+
+impl RewardNormalizer {
+    /// With a shared scope, the mean of the objectives' running variances.
+    fn shared_var(&self) -> Option<f64> {
+        (self.scope == NormScope::Shared)
+            .then(|| self.stats.var.iter().sum::<f64>() / self.dim.max(1) as f64)
     }
 }
 
@@ -127,9 +158,30 @@ mod tests {
         }
     }
 
+    /// Objective 1 varies 10× more than objective 0. Per objective both come
+    /// out at unit scale; with a shared scale objective 1 stays 10× larger.
+    #[test]
+    fn shared_scope_keeps_the_ratio_of_the_objectives() {
+        for (scope, ratio) in [(NormScope::Objective, 1.0), (NormScope::Shared, 10.0)] {
+            let mut n = RewardNormalizer::new(RewardNorm::Reward, scope, 2, 1, 0.99, 100.0);
+            let mut last = vec![0.0; 2];
+            for t in 0..2000 {
+                let s = if t % 2 == 0 { 1.0 } else { -1.0 };
+                let mut r = vec![5.0 + s, 50.0 + 10.0 * s];
+                n.apply(&mut r, &[false]);
+                last = r;
+            }
+            assert!(
+                (last[1] / last[0] - ratio).abs() < 1e-3,
+                "{scope:?}: {last:?} (expected a ratio of {ratio})"
+            );
+            assert!(last[0] < 0.0 && last[1] < 0.0, "centred: {last:?}");
+        }
+    }
+
     #[test]
     fn return_scaling_uses_the_discounted_return_and_resets_per_env() {
-        let mut n = RewardNormalizer::new(RewardNorm::Return, 1, 2, 0.5, 100.0);
+        let mut n = RewardNormalizer::new(RewardNorm::Return, NormScope::Objective, 1, 2, 0.5, 100.0);
         let mut r = vec![1.0, 2.0];
         n.apply(&mut r, &[true, false]);
         assert_eq!(

@@ -23,12 +23,29 @@ fn clipped(ratio: f64, adv: f64, eps: f64) -> (f64, f64, bool) {
     }
 }
 
-/// z-score over the batch (the usual PPO advantage normalisation).
-fn zscore(v: &mut [f64]) {
+/// How LSW scales the advantage columns before the per-objective surrogates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AdvScale {
+    /// As they are (App. F's Eq. 13 on raw advantages).
+    Raw,
+    /// Each objective z-scored on its own (every objective at unit scale).
+    PerObjective,
+    /// Each centred on its own mean, all divided by one shared std (the
+    /// root of the mean of the column variances): units kept across objectives.
+    Shared,
+}
+
+/// Batch mean and unbiased variance (as torch's `.std()` in PPO implementations).
+fn mean_var(v: &[f64]) -> (f64, f64) {
     let n = v.len().max(1) as f64;
     let mean = v.iter().sum::<f64>() / n;
-    // Unbiased std, as torch's `.std()` in PPO implementations.
     let var = v.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0).max(1.0);
+    (mean, var)
+}
+
+/// z-score over the batch (the usual PPO advantage normalisation).
+fn zscore(v: &mut [f64]) {
+    let (mean, var) = mean_var(v);
     let std = var.sqrt() + 1e-8;
     v.iter_mut().for_each(|x| *x = (*x - mean) / std);
 }
@@ -102,15 +119,15 @@ pub fn mid_vectorial_scalarization(
 }
 
 /// **LSW** (Eq. 1, 3, 13 — D3PO's default): one clipped surrogate per
-/// objective on its own advantage (normalised per objective if `norm_adv`),
-/// and ω weights the *clipped* terms.
+/// objective on its own advantage column (scaled as `scale` says), and ω
+/// weights the *clipped* terms.
 pub fn late_stage_weighting(
     ratio: &[f64],
     adv: &[f32],
     omega: &[f32],
     d: usize,
     eps: f64,
-    norm_adv: bool,
+    scale: AdvScale,
 ) -> Surrogate {
     let b = ratio.len() as f64;
     let mut out = Surrogate {
@@ -118,11 +135,19 @@ pub fn late_stage_weighting(
         d_ratio: vec![0.0; ratio.len()],
         clip_fraction: 0.0,
     };
-    for i in 0..d {
-        let mut a = column(adv, d, i);
-        if norm_adv {
-            zscore(&mut a);
+    let mut columns: Vec<Vec<f64>> = (0..d).map(|i| column(adv, d, i)).collect();
+    match scale {
+        AdvScale::Raw => {}
+        AdvScale::PerObjective => columns.iter_mut().for_each(|a| zscore(a)),
+        AdvScale::Shared => {
+            let stats: Vec<(f64, f64)> = columns.iter().map(|a| mean_var(a)).collect();
+            let std = (stats.iter().map(|s| s.1).sum::<f64>() / d.max(1) as f64).sqrt() + 1e-8;
+            for (a, (mean, _)) in columns.iter_mut().zip(stats) {
+                a.iter_mut().for_each(|x| *x = (*x - mean) / std);
+            }
         }
+    }
+    for (i, a) in columns.iter().enumerate() {
         for (t, &r) in ratio.iter().enumerate() {
             let w = omega[t * d + i] as f64;
             let (v, g, c) = clipped(r, a[t], eps);
@@ -154,7 +179,7 @@ mod tests {
         let (ratio, adv, omega) = ([1.3], [1.0f32, -1.0], [0.5f32, 0.5]);
         let es = early_scalarization(&ratio, &adv, &omega, 2, 0.2, false);
         assert_eq!((es.objective, es.d_ratio[0]), (0.0, 0.0));
-        let lsw = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, false);
+        let lsw = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, AdvScale::Raw);
         assert!((lsw.objective - (0.5 * 1.2 - 0.5 * 1.3)).abs() < 1e-12);
         assert_eq!(lsw.d_ratio[0], -0.5);
         assert_eq!(lsw.clip_fraction, 0.5);
@@ -168,7 +193,7 @@ mod tests {
         let (ratio, adv, omega) = ([1.25], [1.0f32, -0.9], [0.5f32, 0.5]);
         let es = early_scalarization(&ratio, &adv, &omega, 2, 0.2, false);
         assert_eq!(es.d_ratio[0], 0.0);
-        let lsw = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, false);
+        let lsw = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, AdvScale::Raw);
         assert!((lsw.d_ratio[0] + 0.45).abs() < 1e-7, "{}", lsw.d_ratio[0]);
     }
 
@@ -181,7 +206,7 @@ mod tests {
         let adv = [0.5f32, -0.2, 1.0, 0.3, -0.4, -0.8];
         let omega = [0.3f32, 0.7, 0.5, 0.5, 0.9, 0.1];
         let es = early_scalarization(&ratio, &adv, &omega, 2, 0.2, false);
-        let lsw = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, false);
+        let lsw = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, AdvScale::Raw);
         assert!((es.objective - lsw.objective).abs() < 1e-7);
         assert!(
             es.d_ratio
@@ -192,7 +217,7 @@ mod tests {
         // Aligned signs, ρ = 1.5: both objectives clipped, like their sum.
         let (r, a, w) = ([1.5], [1.0f32, 2.0], [0.4f32, 0.6]);
         let es = early_scalarization(&r, &a, &w, 2, 0.2, false);
-        let lsw = late_stage_weighting(&r, &a, &w, 2, 0.2, false);
+        let lsw = late_stage_weighting(&r, &a, &w, 2, 0.2, AdvScale::Raw);
         assert_eq!((es.d_ratio[0], lsw.d_ratio[0]), (0.0, 0.0));
         assert!((es.objective - lsw.objective).abs() < 1e-7);
     }
@@ -213,6 +238,24 @@ mod tests {
         assert!((es.d_ratio[0] - (-49.5 / 2.0)).abs() < 1e-9);
     }
 
+    /// Objective 1 has 100× the spread of objective 0. Per objective, both
+    /// columns become (1/√2)(1, −1); shared, they keep their 1 : 100 ratio and
+    /// share the scale √((2 + 20000)/2) (unbiased column variances 2 and 20000).
+    #[test]
+    fn shared_scale_keeps_the_objectives_units() {
+        let ratio = [1.0, 1.0];
+        let adv = [1.0f32, 100.0, -1.0, -100.0];
+        let omega = [0.5f32; 4];
+        let std = (10001.0f64).sqrt() + 1e-8;
+        let shared = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, AdvScale::Shared);
+        let expect = 0.5 * (1.0 + 100.0) / std / 2.0;
+        assert!((shared.d_ratio[0] - expect).abs() < 1e-12, "{:?}", shared.d_ratio);
+        assert!((shared.d_ratio[1] + expect).abs() < 1e-12);
+        let per = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, AdvScale::PerObjective);
+        let unit = 1.0 / (2.0f64.sqrt() + 1e-8);
+        assert!((per.d_ratio[0] - 0.5 * 2.0 * unit / 2.0).abs() < 1e-12);
+    }
+
     #[test]
     fn with_one_objective_all_three_agree() {
         let ratio = [0.7, 1.0, 1.25, 0.95];
@@ -220,7 +263,7 @@ mod tests {
         let omega = [1.0f32; 4];
         let es = early_scalarization(&ratio, &adv, &omega, 1, 0.2, true);
         let mvs = mid_vectorial_scalarization(&ratio, &adv, &omega, 1, 0.2);
-        let lsw = late_stage_weighting(&ratio, &adv, &omega, 1, 0.2, true);
+        let lsw = late_stage_weighting(&ratio, &adv, &omega, 1, 0.2, AdvScale::PerObjective);
         for (a, b) in [(&es, &mvs), (&es, &lsw)] {
             assert!((a.objective - b.objective).abs() < 1e-12);
             assert_eq!(a.d_ratio.len(), b.d_ratio.len());

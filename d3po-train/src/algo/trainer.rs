@@ -107,6 +107,7 @@ impl Trainer {
         Ok(Self {
             rewards: RewardNormalizer::new(
                 cfg.reward_norm,
+                cfg.norm_scope,
                 d,
                 cfg.num_envs,
                 cfg.gamma,

@@ -7,8 +7,9 @@ use super::diagnostics::{cancellation_rate, conflict_prevalence};
 use super::diversity;
 use super::gae::{GaeInput, gae};
 use super::rows::Rows;
+use super::config::NormScope;
 use super::scalarize::{
-    Surrogate, early_scalarization, late_stage_weighting, mid_vectorial_scalarization,
+    AdvScale, Surrogate, early_scalarization, late_stage_weighting, mid_vectorial_scalarization,
 };
 use crate::nn::gaussian::DiagStd;
 use crate::nn::{Adam, MlpCache, categorical, clip_grad_norm, gaussian};
@@ -543,7 +544,7 @@ impl Learner {
                 one_hot.as_slice(),
                 d,
                 cfg.clip,
-                true,
+                AdvScale::PerObjective,
             );
             let (d_out, d_log_std) =
                 self.log_prob_output_grads(&std, &out, &s.mb.actions, &sur.d_ratio, &ratio, 1.0);
@@ -562,7 +563,14 @@ fn surrogate(cfg: &Config, ratio: &[f64], adv: &Rows, omega: &Rows) -> Surrogate
     match cfg.scalarization {
         Scalarization::Es => early_scalarization(ratio, adv, omega, d, cfg.clip, cfg.norm_adv),
         Scalarization::Mvs => mid_vectorial_scalarization(ratio, adv, omega, d, cfg.clip),
-        Scalarization::Lsw => late_stage_weighting(ratio, adv, omega, d, cfg.clip, cfg.norm_adv),
+        Scalarization::Lsw => {
+            let scale = match (cfg.norm_adv, cfg.norm_scope) {
+                (false, _) => AdvScale::Raw,
+                (true, NormScope::Objective) => AdvScale::PerObjective,
+                (true, NormScope::Shared) => AdvScale::Shared,
+            };
+            late_stage_weighting(ratio, adv, omega, d, cfg.clip, scale)
+        }
     }
 }
 
