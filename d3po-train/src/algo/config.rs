@@ -29,8 +29,8 @@ pub enum RewardNorm {
     None,
 }
 
-/// Whose statistics scale the per-objective signals (rewards before GAE,
-/// advantages inside the LSW surrogate).
+/// Whose statistics scale a per-objective signal (`reward_scope`: rewards
+/// before GAE; `adv_scope`: advantages inside the LSW surrogate).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum NormScope {
@@ -67,8 +67,17 @@ pub enum ActionSquash {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
 pub enum Preset {
-    /// The paper's App. J.
+    /// The default: App. J, with the settings it leaves open chosen per
+    /// environment by measurement ([`Config::for_env`]; evidence in
+    /// `docs/RESULTS.md`).
     Paper,
+    /// App. J read literally for every environment: batch 512 = 4 envs ×
+    /// 128 steps in 32 minibatches of 16, log-std 0 (−1 for Ant and
+    /// Humanoid), rewards scaled by the running std of each objective's
+    /// return, advantages normalised per objective.
+    #[serde(rename = "paper-literal")]
+    #[value(name = "paper-literal")]
+    PaperLiteral,
     /// The authors' public code (reference-systems §1).
     Authors,
 }
@@ -107,9 +116,12 @@ pub struct Config {
     /// Clip of normalised rewards (and of normalised observations).
     pub clip_norm: f64,
     pub norm_adv: bool,
-    /// Per-objective or shared scale for reward and (LSW) advantage normalisation.
+    /// Per-objective or shared scale of the reward normalisation.
     #[serde(default = "default_scope")]
-    pub norm_scope: NormScope,
+    pub reward_scope: NormScope,
+    /// Per-objective or shared scale of the LSW advantage normalisation (`norm_adv`).
+    #[serde(default = "default_scope")]
+    pub adv_scope: NormScope,
     /// Decay the learning rate linearly to 0 over the run's `--steps`
     /// (CleanRL's `anneal_lr`; not in App. J, off in both presets).
     #[serde(default)]
@@ -136,9 +148,42 @@ fn default_squash() -> ActionSquash {
 }
 
 impl Config {
+    /// The preset's values for `env_id` (a `gym:` prefix is ignored): the
+    /// environment-independent ones of [`Config::preset`], then
+    ///
+    /// * `paper` and `paper-literal`: log-std −1 for Ant and Humanoid (App. J);
+    /// * `paper`, building-9d: 2048 steps per env (the authors' code's batch:
+    ///   4 × 2048 in 32 minibatches of 256), log-std −1, and rewards and LSW
+    ///   advantages normalised with one scale shared by the nine objectives,
+    ///   rewards centred per step. Its objectives share one unit (each is at
+    ///   most the floor's zone count per step), so per-objective scaling only
+    ///   distorts the trade-off ω asks for: the energy terms vary least
+    ///   and would count most. Centring is safe because every episode has the
+    ///   same 480 steps (in an env whose episodes end by the policy's doing it
+    ///   would act as a per-step bonus); it keeps the value of a state from
+    ///   depending on the unobserved time left. Each of these has its own
+    ///   ablation row in `docs/RESULTS.md`.
+    pub fn for_env(p: Preset, env_id: &str) -> Self {
+        let mut c = Config::preset(p);
+        let id = env_id.strip_prefix("gym:").unwrap_or(env_id);
+        let app_j = matches!(p, Preset::Paper | Preset::PaperLiteral);
+        if app_j && (id.starts_with("mo-ant") || id.starts_with("mo-humanoid")) {
+            c.log_std_init = -1.0;
+        }
+        if p == Preset::Paper && id == "building-9d" {
+            c.rollout_steps = 2048;
+            c.log_std_init = -1.0;
+            c.reward_norm = RewardNorm::Reward;
+            c.reward_scope = NormScope::Shared;
+            c.adv_scope = NormScope::Shared;
+        }
+        c
+    }
+
+    /// The preset's environment-independent values.
     pub fn preset(p: Preset) -> Self {
         match p {
-            Preset::Paper => Config {
+            Preset::Paper | Preset::PaperLiteral => Config {
                 preset: p,
                 num_envs: 4,
                 rollout_steps: 128, // batch 512 = 4 × 128 (App. J)
@@ -162,7 +207,8 @@ impl Config {
                 reward_norm: RewardNorm::Return,
                 clip_norm: 10.0,
                 norm_adv: true,
-                norm_scope: NormScope::Objective,
+                reward_scope: NormScope::Objective,
+                adv_scope: NormScope::Objective,
                 action_squash: ActionSquash::Clip,
                 lr_anneal: false,
                 pref_concentration: 1.0,
@@ -176,7 +222,7 @@ impl Config {
                 hidden: vec![256, 256],
                 log_std_init: -1.0,
                 reward_norm: RewardNorm::Reward,
-                ..Config::preset(Preset::Paper)
+                ..Config::preset(Preset::PaperLiteral)
             },
         }
     }
@@ -291,6 +337,44 @@ mod tests {
             (8192, vec![256, 256], -1.0)
         );
         a.validate().unwrap();
+    }
+
+    #[test]
+    fn paper_preset_settings_per_env() {
+        let literal = Config::for_env(Preset::PaperLiteral, "building-9d");
+        assert_eq!(literal, Config::preset(Preset::PaperLiteral));
+        let b = Config::for_env(Preset::Paper, "building-9d");
+        assert_eq!(
+            (b.batch_size(), b.minibatch_size(), b.log_std_init),
+            (8192, 256, -1.0)
+        );
+        assert_eq!(
+            (b.reward_norm, b.reward_scope, b.adv_scope),
+            (RewardNorm::Reward, NormScope::Shared, NormScope::Shared)
+        );
+        // Everything else is App. J.
+        let base = Config::preset(Preset::Paper);
+        assert_eq!(
+            Config {
+                rollout_steps: 128,
+                log_std_init: 0.0,
+                reward_norm: RewardNorm::Return,
+                reward_scope: NormScope::Objective,
+                adv_scope: NormScope::Objective,
+                ..b
+            },
+            base
+        );
+        assert_eq!(Config::for_env(Preset::Paper, "minecart-v0"), base);
+        for id in ["mo-ant-2obj-v5", "gym:mo-humanoid-v5"] {
+            for p in [Preset::Paper, Preset::PaperLiteral] {
+                assert_eq!(Config::for_env(p, id).log_std_init, -1.0, "{id}");
+            }
+        }
+        assert_eq!(
+            Config::for_env(Preset::Paper, "mo-hopper-2obj-v5").log_std_init,
+            0.0
+        );
     }
 
     #[test]

@@ -181,7 +181,8 @@ mod tests {
 
     #[test]
     fn return_scaling_uses_the_discounted_return_and_resets_per_env() {
-        let mut n = RewardNormalizer::new(RewardNorm::Return, NormScope::Objective, 1, 2, 0.5, 100.0);
+        let mut n =
+            RewardNormalizer::new(RewardNorm::Return, NormScope::Objective, 1, 2, 0.5, 100.0);
         let mut r = vec![1.0, 2.0];
         n.apply(&mut r, &[true, false]);
         assert_eq!(

@@ -249,7 +249,11 @@ mod tests {
         let std = (10001.0f64).sqrt() + 1e-8;
         let shared = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, AdvScale::Shared);
         let expect = 0.5 * (1.0 + 100.0) / std / 2.0;
-        assert!((shared.d_ratio[0] - expect).abs() < 1e-12, "{:?}", shared.d_ratio);
+        assert!(
+            (shared.d_ratio[0] - expect).abs() < 1e-12,
+            "{:?}",
+            shared.d_ratio
+        );
         assert!((shared.d_ratio[1] + expect).abs() < 1e-12);
         let per = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, AdvScale::PerObjective);
         let unit = 1.0 / (2.0f64.sqrt() + 1e-8);

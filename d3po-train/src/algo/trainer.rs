@@ -8,9 +8,9 @@
 
 use super::agent::{Actor, Critic, Head};
 use super::buffer::Rollout;
-use super::rows::Rows;
 use super::config::{ActionSquash, Config};
 use super::normalize::{RewardNormalizer, RunningMeanStd};
+use super::rows::Rows;
 use super::update::{Learner, UpdateStats};
 use crate::env::{ActionSpace, BatchActions, EnvOptions, EnvSpec, VectorEnv, make};
 use crate::eval::policy_eval::{EvalReport, Protocol, evaluate};
@@ -107,7 +107,7 @@ impl Trainer {
         Ok(Self {
             rewards: RewardNormalizer::new(
                 cfg.reward_norm,
-                cfg.norm_scope,
+                cfg.reward_scope,
                 d,
                 cfg.num_envs,
                 cfg.gamma,
@@ -184,9 +184,15 @@ impl Trainer {
                 .critic
                 .mlp
                 .forward(&x, n, &mut self.critic_cache);
-            self.roll.values.block_mut(rows.clone()).copy_from_slice(values);
+            self.roll
+                .values
+                .block_mut(rows.clone())
+                .copy_from_slice(values);
             self.roll.inputs.block_mut(rows.clone()).copy_from_slice(&x);
-            self.roll.logp.block_mut(rows.clone()).copy_from_slice(&logp);
+            self.roll
+                .logp
+                .block_mut(rows.clone())
+                .copy_from_slice(&logp);
             self.roll
                 .omega
                 .block_mut(rows.clone())

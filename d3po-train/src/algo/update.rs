@@ -2,12 +2,12 @@
 
 use super::agent::{Actor, Critic, Head};
 use super::buffer::{Minibatch, Rollout};
+use super::config::NormScope;
 use super::config::{Config, Scalarization};
 use super::diagnostics::{cancellation_rate, conflict_prevalence};
 use super::diversity;
 use super::gae::{GaeInput, gae};
 use super::rows::Rows;
-use super::config::NormScope;
 use super::scalarize::{
     AdvScale, Surrogate, early_scalarization, late_stage_weighting, mid_vectorial_scalarization,
 };
@@ -303,11 +303,10 @@ impl Learner {
         // and one backward pass serve both branches.
         let all = if diversity_on {
             self.perturb_preferences(s, cfg, rng);
-            let out = self.actor.mlp.forward(
-                s.inputs_both.as_slice(),
-                2 * rows,
-                &mut s.actor_cache,
-            );
+            let out =
+                self.actor
+                    .mlp
+                    .forward(s.inputs_both.as_slice(), 2 * rows, &mut s.actor_cache);
             out.to_vec()
         } else {
             self.actor
@@ -320,8 +319,11 @@ impl Learner {
         let std = DiagStd::new(&self.actor.log_std);
         let ratio = self.ratios(&std, out, &s.mb.actions, &s.mb.logp_old);
         let approx_kl = ratio.iter().map(|&r| (r - 1.0) - r.ln()).sum::<f64>() / rows as f64;
-        let ratio_clip_fraction =
-            ratio.iter().filter(|&&r| (r - 1.0).abs() > cfg.clip).count() as f64 / rows as f64;
+        let ratio_clip_fraction = ratio
+            .iter()
+            .filter(|&&r| (r - 1.0).abs() > cfg.clip)
+            .count() as f64
+            / rows as f64;
 
         // Surrogate: where ω meets the clip (ES, MVS or LSW).
         let sur = surrogate(cfg, &ratio, &s.mb.adv, &s.mb.omega);
@@ -564,7 +566,7 @@ fn surrogate(cfg: &Config, ratio: &[f64], adv: &Rows, omega: &Rows) -> Surrogate
         Scalarization::Es => early_scalarization(ratio, adv, omega, d, cfg.clip, cfg.norm_adv),
         Scalarization::Mvs => mid_vectorial_scalarization(ratio, adv, omega, d, cfg.clip),
         Scalarization::Lsw => {
-            let scale = match (cfg.norm_adv, cfg.norm_scope) {
+            let scale = match (cfg.norm_adv, cfg.adv_scope) {
                 (false, _) => AdvScale::Raw,
                 (true, NormScope::Objective) => AdvScale::PerObjective,
                 (true, NormScope::Shared) => AdvScale::Shared,
@@ -587,11 +589,8 @@ mod tests {
         let width = actor.mlp.input_dim();
         let mut s = Scratch::default();
         let mb = &mut s.mb;
-        (mb.inputs, mb.omega, mb.adv) = (
-            Rows::zeros(0, width),
-            Rows::zeros(0, d),
-            Rows::zeros(0, d),
-        );
+        (mb.inputs, mb.omega, mb.adv) =
+            (Rows::zeros(0, width), Rows::zeros(0, d), Rows::zeros(0, d));
         for _ in 0..rows {
             let mut w: Vec<f32> = (0..d).map(|_| rng.random::<f32>() + 0.05).collect();
             let sum: f32 = w.iter().sum();

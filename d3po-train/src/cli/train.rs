@@ -36,7 +36,7 @@ pub struct TrainArgs {
     /// Run directory (default: runs/ENV-sSEED).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Starting hyper-parameters: the paper's App. J, or the authors' code.
+    /// Starting hyper-parameters: the paper (App. J, with per-env settings chosen by measurement), App. J read literally, or the authors' code.
     #[arg(long, value_enum, default_value_t = Preset::Paper)]
     preset: Preset,
     /// TOML file overriding preset values (keys as in config.json).
@@ -57,14 +57,15 @@ pub struct TrainArgs {
     resume: Option<PathBuf>,
 }
 
-/// Preset → TOML file → `--set` overrides → validated [`Config`]. A key the
+/// Preset (its values for the env) → TOML file → `--set` overrides → validated [`Config`]. A key the
 /// config does not have, or a value of the wrong type, is an error naming it.
 pub fn resolve_config(
     preset: Preset,
+    env_id: &str,
     file: Option<&Path>,
     overrides: &[String],
 ) -> anyhow::Result<Config> {
-    let base = serde_json::to_value(Config::preset(preset))?;
+    let base = serde_json::to_value(Config::for_env(preset, env_id))?;
     let Value::Object(mut map) = base.clone() else {
         bail!("config is not an object")
     };
@@ -138,7 +139,12 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             (t, args.out.clone().unwrap_or_else(|| dir.clone()), options)
         }
         None => {
-            let cfg = resolve_config(args.preset, args.config.as_deref(), &args.overrides)?;
+            let cfg = resolve_config(
+                args.preset,
+                &args.env,
+                args.config.as_deref(),
+                &args.overrides,
+            )?;
             let options = EnvOptions::parse(&args.options)?;
             let out = args
                 .out

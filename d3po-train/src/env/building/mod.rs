@@ -224,8 +224,12 @@ pub fn make(options: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
 
 impl Building9d {
     /// Option keys this environment accepts.
-    pub const OPTION_KEYS: [&'static str; 4] =
-        ["start_hour", "weather_noise", "initial_temp", "clip_actions"];
+    pub const OPTION_KEYS: [&'static str; 4] = [
+        "start_hour",
+        "weather_noise",
+        "initial_temp",
+        "clip_actions",
+    ];
 
     /// Creates the environment; see the module docs for the options.
     pub fn new(mut options: EnvOptions) -> Result<Self, EnvError> {
