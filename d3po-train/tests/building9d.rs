@@ -366,7 +366,10 @@ fn recorded_out_of_bound_episode_replays_with_clip_actions_off() {
 fn out_of_bound_actions_are_clipped_by_default_and_passed_through_when_asked() {
     let rows = trajectory(UNCLIPPED);
     let first = &rows[1];
-    assert!(first.action.iter().all(|&a| a == 2.5), "the fixture starts at +2.5");
+    assert!(
+        first.action.iter().all(|&a| a == 2.5),
+        "the fixture starts at +2.5"
+    );
     let step_once = |options: &[&str]| {
         let mut env = env_with(options).expect("valid options");
         let (mut obs, mut reward) = ([0.0; OBS_DIM], [0.0; N_REWARDS]);

@@ -8,7 +8,8 @@
 //! `metrics.jsonl` (one line per update), `model.d3po` (final), `best.d3po`
 //! (best evaluation HV), `eval.json`, `front.csv` and `front.svg` (final
 //! evaluation), `checkpoint.json` (at every evaluation and at the end; `--resume DIR`
-//! continues from it), and with `eval_every > 0` also `eval_initial.json` (the untrained policy).
+//! continues from it), and with `eval_every > 0` also `eval_initial.json` and
+//! `model_initial.d3po` (the untrained policy).
 
 use anyhow::{Context, bail};
 use clap::Args;
@@ -199,6 +200,8 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             out.join("eval_initial.json"),
             serde_json::to_string_pretty(&initial)?,
         )?;
+        // Its model too, so it can be evaluated under any protocol later.
+        std::fs::write(out.join("model_initial.d3po"), trainer.export()?)?;
         if !args.quiet {
             eprintln!(
                 "initial policy: HV {:.6}, EU {:.6}",
