@@ -41,6 +41,10 @@ one_seed() {
     "$bin" train --env "$env_id" --preset "${PRESET:-paper}" --steps "$steps" --seed "$seed" \
         --set eval_every=$((steps / 10)) "${extra[@]}" "${options[@]}" --out "$dir" --quiet \
         > "$dir.log" 2>&1
+    # The untrained policy (model_initial.d3po) under the paper protocol: the
+    # baseline every seed must beat.
+    "$bin" eval --model "$dir/model_initial.d3po" --env "$env_id" "${options[@]}" \
+        --protocol paper --seed "$seed" --out "$dir/eval_untrained_paper.json" >> "$dir.log" 2>&1
     for protocol in paper authors; do
         "$bin" eval --model "$dir/model.d3po" --env "$env_id" "${options[@]}" \
             --protocol "$protocol" --seed "$seed" --out "$dir/eval_$protocol.json" \

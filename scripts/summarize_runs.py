@@ -133,6 +133,18 @@ def summary(root, args):
             print(f"| **{protocol}** | **mean ± std** | **{fmt([p['hv'] for p in per], hv_s)}** "
                   f"| **{fmt([p['eu'] for p in per], eu_s)}** | {fmt([p['sp'] for p in per], 1, 4)} "
                   f"| {fmt([p['spb'] for p in per], 1, 4)} | {statistics.mean(p['card'] for p in per):.1f} |")
+    untrained = [(s.name, load(s / "eval_untrained_paper.json")["metrics"]) for s in seed_dirs(root)
+                 if (s / "eval_untrained_paper.json").exists()]
+    if untrained:
+        print()
+        print("Untrained policy (model_initial.d3po), paper protocol:")
+        print()
+        print("| seed | HV | EU |")
+        print("|---|---|---|")
+        for name, m in untrained:
+            print(f"| {name} | {m['hv']['value'] / hv_s:.3f} | {m['eu'] / eu_s:.3f} |")
+        print(f"| **mean ± std** | {fmt([m['hv']['value'] for _, m in untrained], hv_s)} "
+              f"| {fmt([m['eu'] for _, m in untrained], eu_s)} |")
     print()
     print("| seed | steps | wall (s) | steps/s | rollout (s) | update (s) | initial HV (32 ω) | best training-time HV (32 ω) |")
     print("|---|---|---|---|---|---|---|---|")
