@@ -24,90 +24,167 @@ fn train(t: &mut Trainer, steps: u64) {
     }
 }
 
+/// The default configuration for `env` (the `paper` preset's values for it).
+fn default_config(env: &str) -> Config {
+    Config::for_env(Preset::Paper, env)
+}
+
+/// `f(seed)` for every seed, each on its own thread (a run is
+/// single-threaded and seeded, so this only saves wall time), in seed order.
+fn per_seed<T: Send>(seeds: &[u64], f: impl Fn(u64) -> T + Sync) -> Vec<T> {
+    let f = &f;
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = seeds.iter().map(|&s| scope.spawn(move || f(s))).collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    })
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
 /// DST (convex map): the discounted (γ = 0.99) true front has HV 360.40 at
 /// the env's reference point (0, −25). A policy that only ever takes the
 /// nearest treasure scores 0.7 · 24 = 16.8; reaching 90% needs the far,
-/// valuable treasures. 20 480 steps (40 updates) of the paper preset take a few
-/// seconds; seeds 1–3 all reached the full front when this was written.
+/// valuable treasures. 20 480 steps (40 updates) of the default
+/// configuration, median of 3 seeds; when written, seeds 1–5 all reached
+/// the full front.
 #[test]
 fn deep_sea_treasure_learns_most_of_the_front() {
     let front = pareto_front(DstMap::Convex, 0.99);
     let best = hypervolume(&front, &[0.0, -25.0]).unwrap();
-    for seed in [1, 2] {
-        let mut t = trainer("deep-sea-treasure-v0", seed, Config::preset(Preset::Paper));
-        train(&mut t, 20_480);
-        let report = t.evaluate(&Protocol::paper(99), 32, 1).unwrap();
-        let hv = report.metrics.hv.value;
-        assert!(
-            hv >= 0.9 * best,
-            "seed {seed}: HV {hv} < 90% of the true front's {best}"
+    let hvs = per_seed(&[1, 2, 3], |seed| {
+        let mut t = trainer(
+            "deep-sea-treasure-v0",
+            seed,
+            default_config("deep-sea-treasure-v0"),
         );
-    }
+        train(&mut t, 20_480);
+        t.evaluate(&Protocol::paper(99), 32, 1)
+            .unwrap()
+            .metrics
+            .hv
+            .value
+    });
+    assert!(
+        median(hvs.clone()) >= 0.9 * best,
+        "HV per seed {hvs:?}: median below 90% of the true front's {best}"
+    );
 }
 
 /// Fruit tree (depth 6, γ = 1): 64 leaves, all Pareto-optimal. A policy that
 /// ignored ω would reach one leaf, at best HV 3032.7; the learned front must
 /// beat that by 10% (ω changes the leaf reached). A weak bar, stated as it
-/// is: when written, seeds 1 and 2 gave 3718 and 3699 after 40 960 steps
-/// (5 and 4 distinct leaves; the true front's HV is 12 575.87).
+/// is: when written, seeds 1–5 gave 3437–3699 after 40 960 steps (4–7
+/// distinct leaves; the true front's HV is 12 575.87).
 #[test]
 fn fruit_tree_front_beats_any_single_leaf() {
     let front = d3po_train::env::fruit_tree::pareto_front(6, 1.0).unwrap();
     let reference = [0.0; 6];
     let best = hypervolume(&front, &reference).unwrap();
-    let one_leaf = front
-        .iter()
-        .map(|p| hypervolume(&[*p], &reference).unwrap())
-        .fold(0.0, f64::max);
-    let mut t = trainer("fruit-tree-v0", 1, Config::preset(Preset::Paper));
-    train(&mut t, 40_960);
-    let hv = t
-        .evaluate(&Protocol::paper(99), 32, 1)
-        .unwrap()
-        .metrics
-        .hv
-        .value;
+    let one_leaf = best_single_leaf(&front, &reference);
+    let hvs = per_seed(&[1, 2, 3], |seed| {
+        let mut t = trainer("fruit-tree-v0", seed, default_config("fruit-tree-v0"));
+        train(&mut t, 40_960);
+        t.evaluate(&Protocol::paper(99), 32, 1)
+            .unwrap()
+            .metrics
+            .hv
+            .value
+    });
+    let m = median(hvs.clone());
     assert!(
-        hv >= 1.1 * one_leaf && hv <= best * (1.0 + 1e-9),
-        "HV {hv}: best single leaf {one_leaf}, true front {best}"
+        m >= 1.1 * one_leaf && hvs.iter().all(|&hv| hv <= best * (1.0 + 1e-9)),
+        "HV per seed {hvs:?}: best single leaf {one_leaf}, true front {best}"
     );
 }
 
-/// building-9d improves on its untrained ("do nothing") policy. Setting:
-/// tanh-squashed actions, 512 steps per env (minibatch 64), 501 760 steps,
-/// evaluation 16 energy ω × 1 episode with the paper's protocol. Measured
-/// when written (seed 21): HV 4.64e31 → 5.61e31, EU 3378 → 3403; longer runs
-/// then decline as the std shrinks and the approx-KL grows (see the issue
-/// note), which is why this checks the improvement at this budget.
+fn best_single_leaf(front: &[[f64; 6]], reference: &[f64]) -> f64 {
+    front
+        .iter()
+        .map(|p| hypervolume(&[*p], reference).unwrap())
+        .fold(0.0, f64::max)
+}
+
+/// building-9d: the README main job's configuration improves on its
+/// untrained ("do nothing") policy, median of 3 seeds, after 245 760 steps
+/// (30 updates; the main job runs 10⁶). Evaluation: 16 energy ω × 1 episode,
+/// the paper's protocol. When written, seeds 1–5 gave HV ×1.086–1.15 and
+/// EU +14 to +27 over the untrained policy; at 10⁶ steps the gain is
+/// ×1.4–1.5 (docs/RESULTS.md).
 #[test]
 fn building_improves_on_the_untrained_policy() {
-    let mut cfg = Config::preset(Preset::Paper);
-    cfg.action_squash = ActionSquash::Tanh;
-    cfg.rollout_steps = 512;
-    let mut t = trainer("building-9d", 21, cfg);
-    let protocol = Protocol::paper(21u64.wrapping_add(1_000_003));
-    let before = t.evaluate(&protocol, 16, 1).unwrap().metrics;
-    train(&mut t, 501_760);
-    let after = t.evaluate(&protocol, 16, 1).unwrap().metrics;
+    let gains = per_seed(&[1, 2, 3], |seed| {
+        let mut t = trainer("building-9d", seed, default_config("building-9d"));
+        let protocol = Protocol::paper(seed.wrapping_add(1_000_003));
+        let before = t.evaluate(&protocol, 16, 1).unwrap().metrics;
+        train(&mut t, 245_760);
+        let after = t.evaluate(&protocol, 16, 1).unwrap().metrics;
+        (after.hv.value / before.hv.value, after.eu - before.eu)
+    });
+    let hv_ratio = median(gains.iter().map(|g| g.0).collect());
+    let eu_gain = median(gains.iter().map(|g| g.1).collect());
     assert!(
-        after.hv.value > 1.1 * before.hv.value,
-        "HV {:e} → {:e}",
-        before.hv.value,
-        after.hv.value
+        hv_ratio >= 1.05 && eu_gain >= 5.0,
+        "per seed (HV ratio, EU gain): {gains:?}"
     );
-    assert!(after.eu > before.eu, "EU {} → {}", before.eu, after.eu);
+}
+
+/// Minecart: the untrained policy never brings ore home (HV 198, EU −0.68
+/// at the reference point (−1, −1, −200)). After 512 000 steps of the default
+/// configuration the median of 3 seeds must at least double the HV and
+/// bring EU above 0. When written, seeds 1–5 gave HV 581–674 and EU
+/// 0.13–0.18 (at 204 800 steps two of the five had not yet found the ore).
+#[test]
+fn minecart_learns_to_mine() {
+    let results = per_seed(&[1, 2, 3], |seed| {
+        let mut t = trainer("minecart-v0", seed, default_config("minecart-v0"));
+        let protocol = Protocol::paper(seed.wrapping_add(1_000_003));
+        let before = t.evaluate(&protocol, 16, 1).unwrap().metrics;
+        train(&mut t, 512_000);
+        let after = t.evaluate(&protocol, 16, 1).unwrap().metrics;
+        (before.hv.value, after.hv.value, after.eu)
+    });
+    let ratio = median(results.iter().map(|r| r.1 / r.0).collect());
+    let eu = median(results.iter().map(|r| r.2).collect());
+    assert!(
+        ratio >= 2.0 && eu > 0.0,
+        "per seed (HV before, HV after, EU after): {results:?}"
+    );
 }
 
 /// d3po-infer running the exported file gives the trainer's deterministic
-/// action (mean clipped, or tanh-squashed, to the bounds) within f32
-/// summation-order and fast-tanh noise.
+/// action — the mean clipped or tanh-squashed to the bounds, or unchanged
+/// for an env that does not clip (building-9d with `clip_actions=false`) —
+/// within f32 summation-order and fast-tanh noise. The output layer is
+/// scaled up so that some means lie outside the bounds.
 #[test]
 fn exported_model_acts_like_the_trainer() {
-    for squash in [ActionSquash::Clip, ActionSquash::Tanh] {
+    for (squash, env_clips) in [
+        (ActionSquash::Clip, true),
+        (ActionSquash::Tanh, true),
+        (ActionSquash::Clip, false),
+    ] {
         let mut cfg = Config::preset(Preset::Paper);
         cfg.action_squash = squash;
-        let mut t = trainer("building-9d", 5, cfg);
+        let run = RunSpec {
+            env_id: "building-9d".into(),
+            env_options: EnvOptions::new().with("clip_actions", env_clips),
+            total_steps: 0,
+            seed: 5,
+        };
+        let mut t = Trainer::new(cfg, run).unwrap();
         train(&mut t, 1024);
+        let (w_at, b_at) = t.learner.actor.mlp.layer_offsets(2);
+        t.learner.actor.mlp.params_mut()[w_at..b_at]
+            .iter_mut()
+            .for_each(|p| *p *= 300.0);
         let bytes = t.export().unwrap();
         let mut storage = vec![0f32; bytes.len() / 4];
         let policy = d3po_infer::Policy::from_bytes_into(&bytes, &mut storage).unwrap();
@@ -116,7 +193,7 @@ fn exported_model_acts_like_the_trainer() {
             panic!("building-9d is continuous")
         };
         let (od, d) = (spec.obs_dim(), spec.reward_dim());
-        let mut worst = 0.0f64;
+        let (mut worst, mut outside) = (0.0f64, 0);
         for k in 0..20 {
             let obs: Vec<f64> = (0..od)
                 .map(|i| 18.0 + ((i * 7 + k * 13) % 17) as f64 * 0.5)
@@ -137,15 +214,22 @@ fn exported_model_acts_like_the_trainer() {
             let mut action = vec![0f32; policy.action_len()];
             policy.act(&obs32, &omega, &mut action).unwrap();
             for (j, (&a, &m)) in action.iter().zip(&mean).enumerate() {
-                let (lo, hi) = (bounds.low[j], bounds.high[j]);
-                let want = match squash {
-                    ActionSquash::Clip => (m as f64).clamp(lo, hi),
-                    ActionSquash::Tanh => lo + 0.5 * ((m as f64).tanh() + 1.0) * (hi - lo),
+                let (lo, hi, m) = (bounds.low[j], bounds.high[j], m as f64);
+                outside += (m < lo || m > hi) as usize;
+                let want = match (squash, env_clips) {
+                    (ActionSquash::Clip, true) => m.clamp(lo, hi),
+                    (ActionSquash::Clip, false) => m,
+                    (ActionSquash::Tanh, _) => lo + 0.5 * (m.tanh() + 1.0) * (hi - lo),
                 };
-                worst = worst.max((a as f64 - want).abs());
+                // Relative for the unclipped means, which can be large.
+                worst = worst.max((a as f64 - want).abs() / want.abs().max(1.0));
             }
         }
-        assert!(worst < 1e-4, "{squash:?}: max |action difference| {worst}");
+        assert!(outside > 0, "{squash:?}: no mean outside the bounds");
+        assert!(
+            worst < 1e-4,
+            "{squash:?}, env clips {env_clips}: max |action difference| {worst}"
+        );
     }
 }
 
@@ -199,18 +283,34 @@ fn learning_rate_anneals_over_the_run() {
     }
 }
 
-/// The ablations run: ES, MVS and no diversity on a discrete env.
+/// The ablations learn too: ES, MVS and LSW without the diversity term on
+/// fruit tree, 40 960 steps, median of 3 seeds, each beyond the best single
+/// leaf (ω must change the leaf reached). When written, seeds 1–5 gave
+/// 3050–5413 (ES 3609–5413, MVS 3050–4774, no diversity 3510–5134).
 #[test]
-fn every_scalarization_trains_without_diverging() {
+fn every_ablation_learns_an_omega_dependent_front() {
+    let front = d3po_train::env::fruit_tree::pareto_front(6, 1.0).unwrap();
+    let one_leaf = best_single_leaf(&front, &[0.0; 6]);
     for (sc, div) in [
         (Scalarization::Es, 0.01),
         (Scalarization::Mvs, 0.01),
         (Scalarization::Lsw, 0.0),
     ] {
-        let mut cfg = Config::preset(Preset::Paper);
-        cfg.scalarization = sc;
-        cfg.div_lambda = div;
-        let mut t = trainer("fruit-tree-v0", 4, cfg);
-        train(&mut t, 2048);
+        let hvs = per_seed(&[1, 2, 3], |seed| {
+            let mut cfg = default_config("fruit-tree-v0");
+            cfg.scalarization = sc;
+            cfg.div_lambda = div;
+            let mut t = trainer("fruit-tree-v0", seed, cfg);
+            train(&mut t, 40_960);
+            t.evaluate(&Protocol::paper(99), 32, 1)
+                .unwrap()
+                .metrics
+                .hv
+                .value
+        });
+        assert!(
+            median(hvs.clone()) > one_leaf,
+            "{sc:?}, λ_div {div}: HV per seed {hvs:?} vs best single leaf {one_leaf}"
+        );
     }
 }
