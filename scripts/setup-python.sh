@@ -2,26 +2,53 @@
 # Creates the Python environment the MO-Gymnasium bridge runs its workers in.
 #   scripts/setup-python.sh [VENV_DIR]      (default: .venv at the repository root)
 # Pinned versions; no torch. Idempotent: a venv whose stamp matches is reused.
+# Safe to run concurrently (test binaries do): one caller builds, the others
+# wait on a lock and then find the venv current.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 venv="${1:-.venv}"
 python="${PYTHON:-python3}"
 requirements="scripts/python-requirements.txt"
+stamp="$venv/.d3po-requirements"
+
+current() { [[ -x "$venv/bin/python" && -f "$stamp" ]] && cmp -s "$stamp" "$requirements"; }
+
+if current; then
+    echo "python env $venv is up to date"
+    exit 0
+fi
 
 if ! command -v "$python" >/dev/null 2>&1; then
     echo "error: $python not found; install Python 3.10–3.12 (Debian: apt-get install python3 python3-venv)" >&2
     exit 1
 fi
+if ! command -v flock >/dev/null 2>&1; then
+    echo "error: flock not found (util-linux); it serialises concurrent set-ups" >&2
+    exit 1
+fi
 
-stamp="$venv/.d3po-requirements"
-if [[ -x "$venv/bin/python" && -f "$stamp" ]] && cmp -s "$stamp" "$requirements"; then
+# The lock is this script itself: nothing to create, clean up or ignore.
+exec 9<scripts/setup-python.sh
+flock 9
+# Another caller may have finished while this one waited.
+if current; then
     echo "python env $venv is up to date"
     exit 0
 fi
 
-"$python" -m venv "$venv"
-"$venv/bin/pip" install --quiet --upgrade pip
-"$venv/bin/pip" install --quiet -r "$requirements"
+# No stamp (it is written last): new, or left by an interrupted run, which
+# `venv` and `pip install` complete in place.
+echo "creating $venv (pip install of scripts/python-requirements.txt from PyPI; a few minutes the first time)" >&2
+if ! "$python" -m venv "$venv"; then
+    echo "error: '$python -m venv $venv' failed (Debian: apt-get install python3-venv)" >&2
+    exit 1
+fi
+if ! "$venv/bin/python" -m pip install --quiet --upgrade pip \
+    || ! "$venv/bin/python" -m pip install --quiet -r "$requirements"; then
+    echo "error: pip could not install $requirements into $venv: is PyPI reachable from this machine?" \
+         "(the output above says why; the MO-Gymnasium bridge and its tests need these packages)" >&2
+    exit 1
+fi
 # Check the imports the bridge needs, so a broken install fails here, not mid-training.
 "$venv/bin/python" - <<'PY'
 import gymnasium, mo_gymnasium, numpy, mujoco, Box2D  # noqa: F401

@@ -3,12 +3,13 @@
 //! checked against recorded MO-Gymnasium trajectories), in single-env and
 //! vector (autoreset) form; faults are reported and workers reaped.
 //!
-//! These tests need the Python env; they create it with
-//! `scripts/setup-python.sh` (idempotent, fast when up to date) rather than
-//! skip, so `cargo test --workspace` on a fresh machine covers the bridge.
+//! These tests need the Python env; they create it through
+//! [`common::python_env`] rather than skip, so `cargo test --workspace` on a
+//! fresh machine covers the bridge.
+
+mod common;
 
 use std::path::Path;
-use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 use d3po_train::env::gym::GymEnv;
@@ -17,19 +18,6 @@ use d3po_train::env::{
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-
-/// Runs the set-up script once per test binary.
-fn python() {
-    static READY: OnceLock<()> = OnceLock::new();
-    READY.get_or_init(|| {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let status = std::process::Command::new("bash")
-            .arg(root.join("scripts/setup-python.sh"))
-            .status()
-            .expect("bash runs");
-        assert!(status.success(), "scripts/setup-python.sh failed");
-    });
-}
 
 fn process_alive(pid: u32) -> bool {
     // A reaped process has no /proc entry; a zombie still has one (state Z).
@@ -55,7 +43,7 @@ fn signal(pid: u32, sig: &str) {
 /// Steps `a` (Python) and `b` (native) with the same random actions,
 /// resetting both when an episode ends, and requires identical outputs.
 fn compare_single(python_id: &str, options: EnvOptions, native_id: &str, steps: usize, seed: u64) {
-    python();
+    common::python_env();
     let mut a = make(python_id, options).unwrap();
     let mut b = make(native_id, EnvOptions::new()).unwrap();
     // Spaces from Gymnasium, metadata from the bridge's table: all equal to ours.
@@ -116,7 +104,7 @@ fn fruit_tree_through_the_bridge_equals_native() {
 
 #[test]
 fn vector_env_autoreset_and_statistics_match_native() {
-    python();
+    common::python_env();
     let n = 3;
     let options = EnvOptions::new().with("bridge_workers", 2);
     let mut a = VectorEnv::make("gym:deep-sea-treasure-v0", &options, n, 0.9).unwrap();
@@ -148,7 +136,7 @@ fn vector_env_autoreset_and_statistics_match_native() {
 
 #[test]
 fn mujoco_spaces_come_from_the_env() {
-    python();
+    common::python_env();
     let env = make("mo-hopper-2obj-v5", EnvOptions::new()).unwrap();
     let s = env.spec();
     assert_eq!((s.obs_dim(), s.reward_dim()), (11, 2));
@@ -165,7 +153,7 @@ fn mujoco_spaces_come_from_the_env() {
 
 #[test]
 fn truncation_by_the_time_limit_is_reported_as_truncation() {
-    python();
+    common::python_env();
     let mut env = make(
         "gym:deep-sea-treasure-v0",
         EnvOptions::new().with("max_episode_steps", 5),
@@ -188,7 +176,7 @@ fn truncation_by_the_time_limit_is_reported_as_truncation() {
 
 #[test]
 fn unknown_ids_and_bad_kwargs_are_clear_errors() {
-    python();
+    common::python_env();
     match make("surely-not-an-env-v9", EnvOptions::new()) {
         Err(EnvError::UnknownId { id, known }) => {
             assert_eq!(id, "surely-not-an-env-v9");
@@ -212,7 +200,7 @@ fn unknown_ids_and_bad_kwargs_are_clear_errors() {
 
 #[test]
 fn a_killed_worker_is_reported_and_every_worker_reaped() {
-    python();
+    common::python_env();
     let options = EnvOptions::new().with("bridge_workers", 2);
     let mut venv = VectorEnv::make("gym:deep-sea-treasure-v0", &options, 2, 1.0).unwrap();
     venv.reset(Some(0)).unwrap();
@@ -239,7 +227,7 @@ fn a_killed_worker_is_reported_and_every_worker_reaped() {
 
 #[test]
 fn a_hung_worker_times_out_and_is_killed() {
-    python();
+    common::python_env();
     let options = EnvOptions::new().with("bridge_timeout", 1);
     let mut env = GymEnv::new("deep-sea-treasure-v0", options).unwrap();
     let mut obs = vec![0.0; 2];

@@ -1,10 +1,12 @@
 //! `d3po-train` through the Python bridge, end to end: a training smoke test,
 //! a worker killed mid-training (reported, checkpoint saved, non-zero exit,
-//! nothing left running, resumable), and the set-up errors.
+//! nothing left running, resumable), and the set-up errors. The Python env
+//! comes from [`common::python_env`].
+
+mod common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
-use std::sync::OnceLock;
 use std::time::{Duration, Instant};
 
 fn bin() -> Command {
@@ -15,19 +17,6 @@ fn tmp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("d3po-gym-cli-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
-}
-
-/// Runs the set-up script once per test binary (see tests/gym_bridge.rs).
-fn python() {
-    static READY: OnceLock<()> = OnceLock::new();
-    READY.get_or_init(|| {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-        let status = Command::new("bash")
-            .arg(root.join("scripts/setup-python.sh"))
-            .status()
-            .expect("bash runs");
-        assert!(status.success(), "scripts/setup-python.sh failed");
-    });
 }
 
 /// Children of `parent` whose command line names the bridge worker.
@@ -54,7 +43,7 @@ fn worker_children(parent: u32) -> Vec<u32> {
 
 #[test]
 fn training_through_the_bridge_writes_a_model_that_evaluates() {
-    python();
+    common::python_env();
     let out = tmp_dir("smoke");
     let run = bin()
         .args([
@@ -103,7 +92,7 @@ fn training_through_the_bridge_writes_a_model_that_evaluates() {
 
 #[test]
 fn a_worker_killed_mid_training_stops_the_run_with_a_checkpoint() {
-    python();
+    common::python_env();
     let out = tmp_dir("crash");
     let mut child = bin()
         .args([
