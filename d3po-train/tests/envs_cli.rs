@@ -162,9 +162,29 @@ fn rollout_random_is_reproducible_and_honours_options() {
 
 #[test]
 fn rollout_and_describe_errors_are_clear() {
+    // An id no env has is unknown whatever state Python is in (no venv yet,
+    // no packages, a full venv): the native registry knows it is not native,
+    // and the bridge adds why it has no such env either.
     let out = d3po(&["env", "describe", "nope-v0"]);
     assert_clean_failure(&out, "unknown environment id 'nope-v0'");
     assert!(stderr(&out).contains("deep-sea-treasure-v0, "));
+    assert!(stderr(&out).contains("and no Python env either: "));
+    let no_python = Command::new(env!("CARGO_BIN_EXE_d3po-train"))
+        .args(["env", "describe", "nope-v0"])
+        .env("D3PO_PYTHON", "/nonexistent/python")
+        .output()
+        .unwrap();
+    assert_clean_failure(
+        &no_python,
+        "unknown environment id 'nope-v0': no native env has it (native ids: deep-sea-treasure-v0, ",
+    );
+    assert!(
+        stderr(&no_python).contains(
+            "and no Python env either: D3PO_PYTHON=/nonexistent/python is not an executable file"
+        ),
+        "{}",
+        stderr(&no_python)
+    );
 
     let out = d3po(&["env", "describe", "fruit-tree-v0", "--option", "colour=red"]);
     assert_clean_failure(&out, "unknown option 'colour'");

@@ -177,10 +177,24 @@ fn truncation_by_the_time_limit_is_reported_as_truncation() {
 #[test]
 fn unknown_ids_and_bad_kwargs_are_clear_errors() {
     common::python_env();
+    // With a working Python the bridge can tell: Gymnasium does not have it.
     match make("surely-not-an-env-v9", EnvOptions::new()) {
-        Err(EnvError::UnknownId { id, known }) => {
+        Err(EnvError::UnknownId { id, known, bridge }) => {
             assert_eq!(id, "surely-not-an-env-v9");
             assert!(known.iter().any(|k| k == "building-9d"));
+            assert_eq!(
+                bridge.as_deref(),
+                Some("Gymnasium / MO-Gymnasium do not register it")
+            );
+        }
+        Err(e) => panic!("wrong error: {e}"),
+        Ok(_) => panic!("made an unknown env"),
+    }
+    // Forced to Python, the same id is the bridge's error alone.
+    match make("gym:surely-not-an-env-v9", EnvOptions::new()) {
+        Err(EnvError::NoPythonEnv { id, reason }) => {
+            assert_eq!(id, "surely-not-an-env-v9");
+            assert!(reason.contains("do not register it"), "{reason}");
         }
         Err(e) => panic!("wrong error: {e}"),
         Ok(_) => panic!("made an unknown env"),

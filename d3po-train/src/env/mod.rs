@@ -150,8 +150,19 @@ pub enum EnvError {
     UnknownId {
         /// The id asked for.
         id: String,
-        /// The ids that exist.
+        /// The native ids.
         known: Vec<String>,
+        /// Why the Python bridge does not provide it either (`None`: only
+        /// the native envs were asked).
+        bridge: Option<String>,
+    },
+    /// The Python bridge cannot provide `id`: Gymnasium / MO-Gymnasium do
+    /// not register it, or Python cannot run to ask them (`reason` says which).
+    NoPythonEnv {
+        /// The Python id (without `gym:`).
+        id: String,
+        /// What the bridge found.
+        reason: String,
     },
     /// An option key the environment does not know, or a bad value.
     BadOption {
@@ -179,14 +190,19 @@ pub enum EnvError {
 impl fmt::Display for EnvError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            EnvError::UnknownId { id, known } => {
+            EnvError::UnknownId { id, known, bridge } => {
                 write!(
                     f,
-                    "unknown environment id '{id}': no native env has it (native ids: {}) and \
-                     Gymnasium / MO-Gymnasium do not register it (the Python bridge; \
-                     `scripts/setup-python.sh` installs it)",
+                    "unknown environment id '{id}': no native env has it (native ids: {})",
                     known.join(", ")
-                )
+                )?;
+                match bridge {
+                    Some(reason) => write!(f, ", and no Python env either: {reason}"),
+                    None => Ok(()),
+                }
+            }
+            EnvError::NoPythonEnv { id, reason } => {
+                write!(f, "no Python environment '{id}': {reason}")
             }
             EnvError::BadOption { env, message } => write!(f, "{env}: bad option: {message}"),
             EnvError::BadAction { env, message } => write!(f, "{env}: bad action: {message}"),

@@ -5,9 +5,16 @@
 //! `max_episode_steps=N` overrides it (`none` removes it), as
 //! `gymnasium.make(id, max_episode_steps=N)` does; all other options go to
 //! the environment, which rejects keys it does not know.
+//!
+//! Routing: `gym:ID` is the Python env `ID` (the MO-Gymnasium bridge,
+//! [`super::gym`]); a plain id is native if a native env has it and Python
+//! otherwise. For a plain id that neither has, the error says first that the
+//! id is unknown, whether or not Python could run, and then what the bridge
+//! said (not registered with Gymnasium, or why it could not ask).
 
 use super::deep_sea_treasure::{DeepSeaTreasure, DstMap};
 use super::fruit_tree::FruitTree;
+use super::gym::{self, GymEnv};
 use super::minecart::Minecart;
 use super::mountain_car::MoMountainCar;
 use super::resource_gathering::ResourceGathering;
@@ -86,23 +93,49 @@ pub fn registered_limit(id: &str) -> Option<Option<usize>> {
         .map(|e| e.max_episode_steps)
 }
 
-fn unknown(id: &str) -> EnvError {
+fn unknown(id: &str, bridge: Option<String>) -> EnvError {
     EnvError::UnknownId {
         id: id.to_string(),
         known: ids().into_iter().map(String::from).collect(),
+        bridge,
+    }
+}
+
+/// The Python id for `id` if it goes to the bridge: `gym:X` → `X`; a plain
+/// id goes to Python only when no native env has it.
+pub fn python_id(id: &str) -> Option<&str> {
+    match id.strip_prefix(gym::PREFIX) {
+        Some(rest) => Some(rest),
+        None if registered_limit(id).is_none() => Some(id),
+        None => None,
+    }
+}
+
+/// A bridge error for `id` as the user should see it: for a plain id (no
+/// `gym:`), a bridge that cannot provide it means the id is unknown, so
+/// [`EnvError::NoPythonEnv`] becomes [`EnvError::UnknownId`] carrying the
+/// bridge's reason. Other errors pass through.
+pub fn bridge_error(id: &str, error: EnvError) -> EnvError {
+    match error {
+        EnvError::NoPythonEnv { reason, .. } if !id.starts_with(gym::PREFIX) => {
+            unknown(id, Some(reason))
+        }
+        e => e,
     }
 }
 
 /// Builds the environment `id` with its registered episode limit.
 ///
-/// Ids no native env has (and `gym:ID`) go to the Python bridge
-/// ([`super::gym`]); a plain unknown id with no usable Python is
-/// [`EnvError::UnknownId`].
+/// Ids no native env has (and `gym:ID`) go to the Python bridge; a plain id
+/// that the bridge cannot provide either is [`EnvError::UnknownId`].
 pub fn make(id: &str, options: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
-    if let Some(python_id) = super::gym::python_id(id) {
-        return Ok(Box::new(super::gym::GymEnv::new(python_id, options)?));
+    match python_id(id) {
+        Some(python_id) => match GymEnv::new(python_id, options) {
+            Ok(env) => Ok(Box::new(env)),
+            Err(e) => Err(bridge_error(id, e)),
+        },
+        None => make_native(id, options),
     }
-    make_native(id, options)
 }
 
 /// Builds the native environment `id` (no Python fall-through).
@@ -110,7 +143,7 @@ pub fn make_native(id: &str, mut options: EnvOptions) -> Result<Box<dyn MoEnv>, 
     let entry = ENTRIES
         .iter()
         .find(|e| e.id == id)
-        .ok_or_else(|| unknown(id))?;
+        .ok_or_else(|| unknown(id, None))?;
     let limit = options.take(id, "max_episode_steps", |v| match v {
         "none" => Some(None),
         _ => v.parse::<usize>().ok().filter(|&n| n > 0).map(Some),
@@ -134,7 +167,8 @@ mod tests {
     #[test]
     fn unknown_ids_list_the_known_ones() {
         match make_native("nope-v0", EnvOptions::new()) {
-            Err(EnvError::UnknownId { id, known }) => {
+            Err(EnvError::UnknownId { id, known, bridge }) => {
+                assert_eq!(bridge, None, "the native lookup does not ask Python");
                 assert_eq!(id, "nope-v0");
                 assert!(known.iter().any(|k| k == "deep-sea-treasure-v0"));
                 assert!(known.iter().any(|k| k == "building-9d"));

@@ -7,7 +7,7 @@
 //! [`VectorEnv::final_obs`] so a trainer can bootstrap a truncated episode.
 //! Buffers are allocated once; a step allocates nothing.
 
-use super::gym::{self, GymPool, StepBuffers};
+use super::gym::{GymPool, StepBuffers};
 use super::{Action, ActionSpace, EnvError, EnvOptions, EnvSpec, MoEnv, registry};
 
 /// The actions of one batch step.
@@ -124,10 +124,11 @@ impl VectorEnv {
     }
 
     /// `n` copies of registry env `id`, each built with `options`. Python
-    /// ids ([`gym::python_id`]) get one pool of workers for all `n`.
+    /// ids ([`registry::python_id`]) get one pool of workers for all `n`.
     pub fn make(id: &str, options: &EnvOptions, n: usize, gamma: f64) -> Result<Self, EnvError> {
-        if let Some(python_id) = gym::python_id(id) {
-            let pool = GymPool::spawn(python_id, options.clone(), n, true)?;
+        if let Some(python_id) = registry::python_id(id) {
+            let pool = GymPool::spawn(python_id, options.clone(), n, true)
+                .map_err(|e| registry::bridge_error(id, e))?;
             let spec = pool.spec().clone();
             return Self::with_backend(Backend::Gym(Box::new(pool)), n, spec, gamma);
         }

@@ -4,6 +4,9 @@
 //! Ids: `gym:ID` always means the Python env `ID`; a plain id that no native
 //! environment has falls through to Python (so `mo-hopper-2obj-v5` works as
 //! is, while `minecart-v0` is native and `gym:minecart-v0` is MO-Gymnasium's).
+//! That choice is the registry's ([`super::registry::python_id`]): this
+//! module only knows Python ids. An id Gymnasium does not register, or a
+//! Python that cannot run, is [`EnvError::NoPythonEnv`].
 //!
 //! Transport: each worker is `python -c worker.py` hosting one or more envs;
 //! the trainer writes fixed-size binary frames to its stdin and reads answers
@@ -37,16 +40,6 @@ use super::{Action, BatchActions, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo
 
 /// The prefix that forces the Python bridge.
 pub const PREFIX: &str = "gym:";
-
-/// The Python id for `id` if it should go to the bridge: `gym:X` → `X`;
-/// a plain id goes to Python only when it is not native.
-pub fn python_id(id: &str) -> Option<&str> {
-    match id.strip_prefix(PREFIX) {
-        Some(rest) => Some(rest),
-        None if super::registry::registered_limit(id).is_none() => Some(id),
-        None => None,
-    }
-}
 
 /// One Python env as a [`MoEnv`] (its own worker, no autoreset).
 pub struct GymEnv {

@@ -88,19 +88,13 @@ fn fault(id: &str, worker: usize, what: &str, f: WorkerFault) -> EnvError {
     EnvError::Other(match f {
         WorkerFault::Python(tb) => {
             if tb.lines().rev().any(|l| l.contains("UNKNOWN_ID ")) {
-                return EnvError::UnknownId {
-                    id: id.to_string(),
-                    known: crate::env::registry::ids()
-                        .into_iter()
-                        .map(String::from)
-                        .collect(),
-                };
+                return no_python_env(id, "Gymnasium / MO-Gymnasium do not register it".into());
             } else if tb.contains("ModuleNotFoundError") || tb.contains("ImportError") {
                 let last = tb.lines().last().unwrap_or_default();
-                format!(
-                    "{}the Python bridge cannot import what it needs ({last}): {SETUP_HINT}",
-                    not_native(id)
-                )
+                return no_python_env(
+                    id,
+                    format!("the Python bridge cannot import what it needs ({last}): {SETUP_HINT}"),
+                );
             } else {
                 format!("{id}: Python worker {worker} failed in {what}:\n{tb}")
             }
@@ -117,16 +111,13 @@ fn fault(id: &str, worker: usize, what: &str, f: WorkerFault) -> EnvError {
     })
 }
 
-/// The start of a set-up error: for an id no native env has, say so first
-/// (it may be a typo rather than a missing package).
-fn not_native(id: &str) -> String {
-    if crate::env::registry::registered_limit(id).is_none() {
-        format!(
-            "'{id}' is not a native env (native ids: {}), and as a Python env: ",
-            crate::env::registry::ids().join(", ")
-        )
-    } else {
-        format!("{id}: ")
+/// The bridge cannot provide `id`: Gymnasium does not have it, or Python
+/// cannot run to ask (the registry turns this into "unknown id" for an id
+/// that is not native either).
+fn no_python_env(id: &str, reason: String) -> EnvError {
+    EnvError::NoPythonEnv {
+        id: id.to_string(),
+        reason,
     }
 }
 
@@ -147,8 +138,7 @@ impl GymPool {
             )));
         }
         let opts = BridgeOptions::from_options(id, options)?;
-        let python =
-            python::find().map_err(|e| EnvError::Other(format!("{}{e}", not_native(id))))?;
+        let python = python::find().map_err(|e| no_python_env(id, e))?;
         let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
         let w = opts.workers.unwrap_or(cores).clamp(1, num_envs);
         let mut kwargs = opts.kwargs.clone();
@@ -165,11 +155,14 @@ impl GymPool {
             });
             let worker =
                 Worker::spawn(&python, &config.to_string(), opts.start_timeout).map_err(|e| {
-                    EnvError::Other(format!(
-                        "{id}: cannot start {} ({}): {e}; {SETUP_HINT}",
-                        python.path.display(),
-                        python.origin
-                    ))
+                    no_python_env(
+                        id,
+                        format!(
+                            "cannot start {} ({}): {e}; {SETUP_HINT}",
+                            python.path.display(),
+                            python.origin
+                        ),
+                    )
                 })?;
             workers.push((worker, k));
         }
