@@ -9,19 +9,10 @@ use std::time::{Duration, Instant};
 
 use anyhow::anyhow;
 use d3po_infer::ipc::PrefPublisher;
-use tokio::sync::oneshot;
 
+use super::command::Command;
 use super::state::Shared;
 use crate::demo::ipc::{self, ServiceNames};
-use crate::demo::wire::ControlState;
-
-/// A request from a handler.
-pub enum Command {
-    /// Publish ω (already checked and normalised); replies with its sequence number.
-    Publish(Vec<f32>, oneshot::Sender<Result<u64, String>>),
-    /// Publish a new control state.
-    Control(ControlState),
-}
 
 /// How often telemetry is drained when no command arrives: bounds the added
 /// latency of the page's view and of the slider → applied-seq measurement.

@@ -4,6 +4,7 @@
 //! single-threaded tokio runtime: a handful of local pages need no more).
 
 mod bridge;
+mod command;
 mod meta;
 pub mod routes;
 mod state;

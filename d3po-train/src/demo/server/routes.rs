@@ -24,7 +24,7 @@ use futures_util::stream::{self, Stream, StreamExt};
 use serde_json::{Value, json};
 use tokio::sync::{broadcast, oneshot};
 
-use super::bridge::Command;
+use super::command::Command;
 use super::state::{Event, Shared};
 use crate::demo::pref_request;
 use crate::demo::wire::{ControlState, SPEED_RANGE};

@@ -9,7 +9,7 @@ use std::time::Instant;
 use serde_json::json;
 use tokio::sync::broadcast;
 
-use super::bridge::Command;
+use super::command::Command;
 use crate::demo::wire::{ControlState, Frame};
 
 /// One server-sent event: its name (`tel` or `state`) and JSON data.
