@@ -1,6 +1,8 @@
 //! d3po-train: the D3PO trainer, multi-objective environments and the
 //! evaluation toolkit.
 //!
+//! * [`dominance`] — Pareto dominance and the non-dominated filter (used by
+//!   the envs' known fronts and by the metrics).
 //! * [`env`] — the [`env::MoEnv`] interface, native environments, vector env, registry.
 //! * [`eval`] — Pareto filter, hypervolume, expected utility, sparsity, IGD,
 //!   preference sets and policy evaluation.
@@ -10,6 +12,7 @@
 
 pub mod algo;
 pub mod demo;
+pub mod dominance;
 pub mod env;
 pub mod eval;
 pub mod export;

@@ -16,7 +16,7 @@ use super::minecart::{
     ACCELERATION, ACT_ACCEL, ACT_BRAKE, ACT_LEFT, ACT_MINE, ACT_NONE, BASE_RADIUS, CAPACITY,
     FUEL_ACC, FUEL_IDLE, FUEL_MINE, MINE_RADIUS, MineConfig, ROTATION,
 };
-use super::pareto::non_dominated;
+use crate::dominance::non_dominated_points;
 
 /// Standard normal CDF, computed as SciPy's `ndtr` does (erf near 0, erfc in
 /// the tails) so the tails keep their relative precision.
@@ -189,7 +189,7 @@ pub fn pareto_front(
             }
         }
     }
-    non_dominated(&returns)
+    non_dominated_points(&returns)
 }
 
 #[cfg(test)]

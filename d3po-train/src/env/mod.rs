@@ -26,7 +26,6 @@ pub mod minecart;
 pub mod minecart_front;
 pub mod mountain_car;
 mod options;
-mod pareto;
 pub mod registry;
 pub mod resource_gathering;
 mod seeding;

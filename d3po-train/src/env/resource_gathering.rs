@@ -23,7 +23,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::checks::{check_len, discrete_index};
-use super::pareto::non_dominated;
+use crate::dominance::non_dominated_points;
 use super::seeding;
 use super::{Action, ActionSpace, BoxSpace, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo};
 
@@ -82,7 +82,7 @@ pub fn pareto_front(gamma: f64) -> Vec<[f64; 3]> {
         // Gold through E1 once (step 7): 10 steps.
         [-(p_die * g(7)), p_live * g(10), 0.0],
     ];
-    non_dominated(&candidates)
+    non_dominated_points(&candidates)
 }
 
 /// The resource gathering environment.

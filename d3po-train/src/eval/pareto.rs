@@ -1,39 +1,12 @@
-//! Pareto (non-dominated) filtering, maximisation.
-//!
-//! `a` *weakly dominates* `b` when `a ≥ b` in every objective; `a`
-//! *dominates* `b` when it weakly dominates it and is strictly better in at
-//! least one. The filter keeps every point that no other point dominates and,
-//! of several identical points, only the first in input order — as
-//! morl-baselines' `filter_pareto_dominated(remove_duplicates=True)` does
-//! (`np.unique` keeps the first occurrence). Results come back in input order.
-//!
-//! Method: sort indices lexicographically in descending order; a point can
-//! only be weakly dominated by a point that sorts before it, so one pass that
-//! compares each point with the points already kept suffices (dominance is
-//! transitive, so discarded points never need to be compared against).
-//! O(n log n + n·k·d) for k kept points; in 2-d the kept points form a
-//! staircase and one comparison with the best second coordinate so far is
-//! enough, O(n log n).
-
-use std::cmp::Ordering;
+//! Pareto (non-dominated) filtering of fronts, maximisation: the filter of
+//! [`crate::dominance`] (definitions, tie rule, method) behind the metrics'
+//! row checks — every row the same length, every value finite.
 
 use super::error::{MetricError, common_dim};
+use crate::dominance;
 
-/// `a ≥ b` in every coordinate (equal vectors weakly dominate each other).
-pub fn weakly_dominates(a: &[f64], b: &[f64]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x >= y)
-}
-
-/// `a ≥ b` everywhere and `a > b` somewhere (Pareto dominance, maximisation).
-pub fn dominates(a: &[f64], b: &[f64]) -> bool {
-    weakly_dominates(a, b) && a.iter().zip(b).any(|(x, y)| x > y)
-}
-
-/// Total order on finite floats; `-0.0 == 0.0` (unlike `total_cmp`), so the
-/// two zeros count as duplicates, as they do for NumPy.
-pub(crate) fn cmp_finite(a: f64, b: f64) -> Ordering {
-    a.partial_cmp(&b).unwrap_or(Ordering::Equal)
-}
+pub(crate) use crate::dominance::cmp_finite;
+pub use crate::dominance::{dominates, weakly_dominates};
 
 /// Indices (ascending) of the points that survive the Pareto filter.
 ///
@@ -43,44 +16,7 @@ pub fn non_dominated_indices<P: AsRef<[f64]>>(points: &[P]) -> Result<Vec<usize>
     let Some(dim) = common_dim("point", points)? else {
         return Ok(Vec::new());
     };
-    let row = |i: usize| points[i].as_ref();
-    let mut order: Vec<usize> = (0..points.len()).collect();
-    // Descending lexicographic; ties (duplicates) keep input order, so the
-    // first copy is the one kept.
-    order.sort_by(|&i, &j| {
-        let (a, b) = (row(i), row(j));
-        a.iter()
-            .zip(b)
-            .map(|(x, y)| cmp_finite(*y, *x))
-            .find(|o| o.is_ne())
-            .unwrap_or(Ordering::Equal)
-            .then(i.cmp(&j))
-    });
-
-    let mut kept: Vec<usize> = Vec::new();
-    if dim == 1 {
-        kept.extend(order.first());
-    } else if dim == 2 {
-        // Sorted by x descending (then y descending): a point survives iff its
-        // y beats every y seen so far.
-        let mut best_y = f64::NEG_INFINITY;
-        for &i in &order {
-            let y = row(i)[1];
-            if y > best_y {
-                best_y = y;
-                kept.push(i);
-            }
-        }
-    } else {
-        for &i in &order {
-            let p = row(i);
-            if !kept.iter().any(|&k| weakly_dominates(row(k), p)) {
-                kept.push(i);
-            }
-        }
-    }
-    kept.sort_unstable();
-    Ok(kept)
+    Ok(dominance::non_dominated(points, dim))
 }
 
 /// The Pareto front of `points` (copies of the surviving rows, input order).
