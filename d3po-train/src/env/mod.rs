@@ -23,7 +23,6 @@ pub mod fruit_tree;
 mod fruit_tree_data;
 pub mod gym;
 pub mod minecart;
-pub mod minecart_front;
 pub mod mountain_car;
 mod options;
 pub mod registry;

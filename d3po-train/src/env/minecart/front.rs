@@ -12,7 +12,7 @@
 //! It is an approximation: the real dynamics (walls, exact arrival) are not
 //! simulated, exactly as in the reference.
 
-use super::minecart::{
+use super::rules::{
     ACCELERATION, ACT_ACCEL, ACT_BRAKE, ACT_LEFT, ACT_MINE, ACT_NONE, BASE_RADIUS, CAPACITY,
     FUEL_ACC, FUEL_IDLE, FUEL_MINE, MINE_RADIUS, MineConfig, ROTATION,
 };

@@ -28,71 +28,23 @@
 //! episodes reproducible; here they come from the env's own seeded generator.
 //! The image observation (`minecart-rgb-v0`) is not provided.
 
+pub mod front;
+mod rules;
+
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 
 use super::checks::{as_f32, check_len, discrete_index};
-use super::minecart_front;
 use super::seeding;
 use super::{Action, ActionSpace, BoxSpace, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo};
+use rules::{
+    ACCELERATION, ACT_ACCEL, ACT_BRAKE, ACT_LEFT, ACT_MINE, ACT_RIGHT, ACTIONS, BASE_RADIUS,
+    DECELERATION, EPS_SPEED, FUEL_ACC, FUEL_IDLE, FUEL_MINE, MAX_SPEED, MINE_RADIUS, ORES,
+    ROTATION,
+};
 
-pub(super) const ACT_MINE: usize = 0;
-pub(super) const ACT_LEFT: usize = 1;
-pub(super) const ACT_RIGHT: usize = 2;
-pub(super) const ACT_ACCEL: usize = 3;
-pub(super) const ACT_BRAKE: usize = 4;
-pub(super) const ACT_NONE: usize = 5;
-const ACTIONS: usize = 6;
-
-pub(super) const ROTATION: f64 = 10.0;
-pub(super) const ACCELERATION: f64 = 0.0075;
-const DECELERATION: f64 = 1.0;
-const MAX_SPEED: f64 = 1.0;
-const EPS_SPEED: f64 = 0.001;
-pub(super) const MINE_RADIUS: f64 = 0.14;
-pub(super) const BASE_RADIUS: f64 = 0.15;
-pub(super) const FUEL_MINE: f64 = -0.05;
-pub(super) const FUEL_ACC: f64 = -0.025;
-pub(super) const FUEL_IDLE: f64 = -0.005;
-/// Cart capacity (sum of both ores) in the shipped configurations.
-pub const CAPACITY: f64 = 1.5;
-const ORES: usize = 2;
-
-/// One mine: position and, per ore, the normal distribution `(μ, σ)` whose
-/// non-negative part is mined per sub-step.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct MineConfig {
-    /// Position in the unit square.
-    pub pos: [f64; 2],
-    /// `(mean, std)` per ore.
-    pub ore: [(f64, f64); ORES],
-}
-
-const fn mine(x: f64, y: f64, a: (f64, f64), b: (f64, f64)) -> MineConfig {
-    MineConfig {
-        pos: [x, y],
-        ore: [a, b],
-    }
-}
-
-/// `mine_config.json`: five mines along two edges, σ = 0.05.
-pub const MINES: [MineConfig; 5] = [
-    mine(0.16, 0.84, (0.2, 0.05), (0.0, 0.05)),
-    mine(0.5, 0.84, (0.15, 0.05), (0.1, 0.05)),
-    mine(0.84, 0.84, (0.2, 0.05), (0.2, 0.05)),
-    mine(0.84, 0.5, (0.1, 0.05), (0.15, 0.05)),
-    mine(0.84, 0.16, (0.0, 0.05), (0.2, 0.05)),
-];
-
-/// `mine_config_det.json`: the same mines with σ = 0.
-pub const MINES_DETERMINISTIC: [MineConfig; 5] = [
-    mine(0.16, 0.84, (0.2, 0.0), (0.0, 0.0)),
-    mine(0.5, 0.84, (0.15, 0.0), (0.1, 0.0)),
-    mine(0.84, 0.84, (0.2, 0.0), (0.2, 0.0)),
-    mine(0.84, 0.5, (0.1, 0.0), (0.15, 0.0)),
-    mine(0.84, 0.16, (0.0, 0.0), (0.2, 0.0)),
-];
+pub use rules::{CAPACITY, MINES, MINES_DETERMINISTIC, MineConfig};
 
 fn magnitude(v: [f64; 2]) -> f64 {
     (v[0] * v[0] + v[1] * v[1]).sqrt()
@@ -254,9 +206,9 @@ impl Minecart {
     /// The approximate Pareto front of MO-Gymnasium's `pareto_front(gamma,
     /// symmetric)`: returns of the rational "turn, drive, brake, turn back,
     /// mine k times, drive home" action patterns to each mine, with expected
-    /// (truncated-normal mean) ore amounts. See [`minecart_front`].
+    /// (truncated-normal mean) ore amounts. See [`front`].
     pub fn pareto_front(&self, gamma: f64, symmetric: bool) -> Vec<[f64; 3]> {
-        minecart_front::pareto_front(
+        front::pareto_front(
             self.mines,
             self.frame_skip,
             self.incremental_frame_skip,
