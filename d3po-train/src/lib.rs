@@ -8,13 +8,13 @@
 //!   preference sets and policy evaluation.
 //! * [`nn`] — MLP with hand-written backprop on faer, Adam, action distributions.
 //! * [`demo`] — the live web demo (policy process + server over iceoryx2).
-//! * [`algo`] — D3PO learning; [`export`] — to the d3po-infer model file; [`plot`] — front SVGs.
+//! * [`algo`] — D3PO learning, and the export of its actor to the d3po-infer
+//!   model file ([`algo::export`]); [`plot`] — front SVGs.
 
 pub mod algo;
 pub mod demo;
 pub mod dominance;
 pub mod env;
 pub mod eval;
-pub mod export;
 pub mod nn;
 pub mod plot;

@@ -9,6 +9,7 @@
 //! * [`diversity`] — the scaled diversity regulariser (Eq. 2).
 //! * [`diagnostics`] — advantage cancellation and gradient conflict (App. E).
 //! * [`update`] — the update, top to bottom.
+//! * [`export`] — the actor as a d3po-infer model file.
 //! * [`trainer`] — rollouts, updates, evaluation, export: a whole run.
 
 pub mod agent;
@@ -16,6 +17,7 @@ pub mod buffer;
 pub mod config;
 pub mod diagnostics;
 pub mod diversity;
+pub mod export;
 pub mod gae;
 pub mod normalize;
 pub mod scalarize;

@@ -9,12 +9,12 @@
 use super::agent::{Actor, Critic, Head};
 use super::buffer::Rollout;
 use super::config::{ActionSquash, Config};
+use super::export;
 use super::normalize::{RewardNormalizer, RunningMeanStd};
 use super::update::{Learner, UpdateStats};
 use crate::env::{ActionSpace, BatchActions, EnvOptions, EnvSpec, VectorEnv, make};
 use crate::eval::policy_eval::{EvalReport, Protocol, evaluate};
 use crate::eval::weights::PreferenceSet;
-use crate::export;
 use crate::nn::MlpCache;
 use anyhow::{Context, ensure};
 use rand::{Rng, SeedableRng};
