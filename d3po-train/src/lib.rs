@@ -7,11 +7,17 @@
 //! * [`eval`] — Pareto filter, hypervolume, expected utility, sparsity, IGD,
 //!   preference sets and policy evaluation.
 //! * [`nn`] — MLP with hand-written backprop on faer, Adam, action distributions.
-//! * [`demo`] — the live web demo (policy process + server over iceoryx2).
+//! * [`demo`] (feature `demo`) — the live web demo (policy process + server
+//!   over iceoryx2).
 //! * [`algo`] — D3PO learning, and the export of its actor to the d3po-infer
 //!   model file ([`algo::export`]); [`plot`] — front SVGs.
+//!
+//! Features: `demo` (the live demo: axum, tokio, iceoryx2) and `cli` (the
+//! `d3po-train` binary: clap, and `demo`), both on by default. The library
+//! alone needs neither: `default-features = false`.
 
 pub mod algo;
+#[cfg(feature = "demo")]
 pub mod demo;
 pub mod dominance;
 pub mod env;

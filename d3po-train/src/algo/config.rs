@@ -4,7 +4,7 @@ use anyhow::{bail, ensure};
 use serde::{Deserialize, Serialize};
 
 /// Where ω first meets the clipped surrogate (paper App. F, Eq. 11–13).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Scalarization {
     /// Early Scalarization: ω·A, then one clipped surrogate.
@@ -16,7 +16,7 @@ pub enum Scalarization {
 }
 
 /// How per-objective rewards are scaled before GAE.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RewardNorm {
     /// Divide by the running std of the discounted return (Gymnasium's
@@ -30,7 +30,7 @@ pub enum RewardNorm {
 }
 
 /// How a Gaussian sample becomes an env action.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ActionSquash {
     /// The sample goes to the env as is and the env clips it to its bounds
@@ -45,7 +45,7 @@ pub enum ActionSquash {
 }
 
 /// Named starting points; every field can still be overridden.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Preset {
     /// The paper's App. J.

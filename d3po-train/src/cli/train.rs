@@ -11,7 +11,7 @@
 //! continues from it), and with `eval_every > 0` also `eval_initial.json` (the untrained policy).
 
 use anyhow::{Context, bail};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use d3po_train::algo::trainer::{Checkpoint, RunSpec, Trainer};
 use d3po_train::algo::{Config, Preset};
 use d3po_train::env::EnvOptions;
@@ -20,6 +20,25 @@ use serde_json::Value;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// `--preset`: the command line's names for [`Preset`] (the library's
+/// config types know nothing of clap).
+#[derive(Clone, Copy, ValueEnum)]
+enum PresetArg {
+    /// The paper's App. J.
+    Paper,
+    /// The authors' public code (reference-systems §1).
+    Authors,
+}
+
+impl From<PresetArg> for Preset {
+    fn from(p: PresetArg) -> Self {
+        match p {
+            PresetArg::Paper => Preset::Paper,
+            PresetArg::Authors => Preset::Authors,
+        }
+    }
+}
 
 /// Arguments of `train`.
 #[derive(Args)]
@@ -37,8 +56,8 @@ pub struct TrainArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Starting hyper-parameters: the paper's App. J, or the authors' code.
-    #[arg(long, value_enum, default_value_t = Preset::Paper)]
-    preset: Preset,
+    #[arg(long, value_enum, default_value_t = PresetArg::Paper)]
+    preset: PresetArg,
     /// TOML file overriding preset values (keys as in config.json).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -138,7 +157,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             (t, args.out.clone().unwrap_or_else(|| dir.clone()), options)
         }
         None => {
-            let cfg = resolve_config(args.preset, args.config.as_deref(), &args.overrides)?;
+            let cfg = resolve_config(args.preset.into(), args.config.as_deref(), &args.overrides)?;
             let options = EnvOptions::parse(&args.options)?;
             let out = args
                 .out
