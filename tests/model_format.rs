@@ -427,3 +427,19 @@ proptest! {
         prop_assert_eq!(file.layout.output_dim(), out as usize);
     }
 }
+
+/// The doc examples' model (README, d3po-infer's docs) is what the fixture
+/// generator writes for its shape and seed in the current format, so a
+/// format change cannot leave the docs running against a stale file.
+#[test]
+fn committed_doc_example_model_is_current() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/d3po-infer/tests/data/example.d3po");
+    let committed = std::fs::read(path).unwrap();
+    let expected = random_model(&Shape::continuous(29, 9, &[8], 23), 9);
+    assert!(
+        committed == expected,
+        "{path} is stale; regenerate it with \
+         `cargo run --example fixture_model -- d3po-infer/tests/data/example.d3po 29 9 8 23 continuous 9`"
+    );
+    assert!(ModelFile::parse(&committed).is_ok());
+}

@@ -24,6 +24,8 @@
 //! * [`include_model!`] — embed a model in firmware with the alignment
 //!   zero-copy loading needs.
 //!
+//! * `OwnedPolicy` (feature `alloc`, no std) — a policy that owns its
+//!   weights, for hosts that load a model at run time and keep it.
 //! * [`ipc`] (feature `ipc`, needs std) — a live preference channel over
 //!   iceoryx2 shared memory for running controllers.
 //!
@@ -34,9 +36,12 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-// The `ipc` feature needs std (iceoryx2); without it the crate is no_std and
-// allocation-free. `unsafe` stays forbidden either way: the channel's payload
-// is a plain `[u32; N]`, which iceoryx2 already marks as shareable.
+// The `ipc` feature needs std (iceoryx2), `alloc` the global allocator;
+// without them the crate is no_std and allocation-free. `unsafe` stays
+// forbidden either way: the channel's payload is a plain `[u32; N]`, which
+// iceoryx2 already marks as shareable.
+#[cfg(feature = "alloc")]
+extern crate alloc;
 #[cfg(feature = "ipc")]
 extern crate std;
 
@@ -53,5 +58,7 @@ pub use embed::AlignedBytes;
 pub use error::Error;
 pub use format::{ActionSpace, Activation, Header, Layout, ModelFile, Squash};
 pub use policy::tanh::fast_tanh;
+#[cfg(feature = "alloc")]
+pub use policy::OwnedPolicy;
 pub use policy::{Policy, Scratch};
 pub use preference::Preference;

@@ -1,11 +1,15 @@
 //! Evaluation of the preference-conditioned actor π(a | s, ω).
 
 mod dense;
+#[cfg(feature = "alloc")]
+mod owned;
 mod rsqrt;
 mod sample;
 mod scratch;
 pub(crate) mod tanh;
 
+#[cfg(feature = "alloc")]
+pub use owned::OwnedPolicy;
 pub use scratch::Scratch;
 
 use crate::error::Error;
