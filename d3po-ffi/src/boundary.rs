@@ -1,5 +1,6 @@
 //! What every exported function does at the C boundary: catch panics, turn
-//! raw pointers into checked Rust references.
+//! raw pointers into checked Rust references, and cast handles — the only
+//! casts in the crate.
 
 use std::ffi::{CStr, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -94,41 +95,56 @@ pub(crate) fn require<T>(out: *mut T) -> Result<(), d3po_result> {
     }
 }
 
-/// Moves `value` to the heap and hands C an owning pointer.
-pub(crate) fn into_handle<T>(value: T) -> *mut T {
-    Box::into_raw(Box::new(value))
+/// Ties a C handle type to the Rust value its pointers point to (the idea
+/// of rustls-ffi's `Castable`). The handle type itself is an opaque,
+/// never-constructed struct, so C sees only a pointer; every cast between it
+/// and the Rust value is one of the functions below, typed by the handle, so
+/// a `*mut d3po_pref_subscriber` can only become a `&mut PrefSubscriber`.
+/// Each handle is a `Box` made by [`into_handle`] and released by
+/// [`free_handle`].
+pub(crate) trait Handle {
+    /// The value behind the handle.
+    type Rust;
+}
+
+/// Moves `value` to the heap and hands C an owning pointer to it.
+pub(crate) fn into_handle<H: Handle>(value: H::Rust) -> *mut H {
+    Box::into_raw(Box::new(value)).cast()
 }
 
 /// Frees a handle made by [`into_handle`]; NULL is a no-op.
 ///
 /// # Safety
-/// `ptr` must be NULL or come from [`into_handle`] for the same `T`, and not
+/// `ptr` must be NULL or come from [`into_handle`] for the same `H`, and not
 /// have been freed.
-pub(crate) unsafe fn free_handle<T>(ptr: *mut T) {
+pub(crate) unsafe fn free_handle<H: Handle>(ptr: *mut H) {
     if ptr.is_null() {
         return;
     }
     // Dropping a handle must not unwind into C either.
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: from `into_handle` (Box::into_raw) and not yet freed, per contract.
-        drop(unsafe { Box::from_raw(ptr) });
+        // SAFETY: from `into_handle::<H>`, i.e. Box::into_raw of an
+        // `H::Rust`, and not yet freed, per contract.
+        drop(unsafe { Box::from_raw(ptr.cast::<H::Rust>()) });
     }));
 }
 
-/// Borrows a handle.
+/// Borrows the value behind a handle.
 ///
 /// # Safety
-/// `ptr` must be NULL or a live handle from this library of type `T`.
-pub(crate) unsafe fn handle<'a, T>(ptr: *const T) -> Result<&'a T, d3po_result> {
-    // SAFETY: NULL or a live handle, per contract; `as_ref` maps NULL to None.
-    unsafe { ptr.as_ref() }.ok_or(D3PO_NULL_POINTER)
+/// `ptr` must be NULL or a live handle from [`into_handle`] for the same `H`.
+pub(crate) unsafe fn handle<'a, H: Handle>(ptr: *const H) -> Result<&'a H::Rust, d3po_result> {
+    // SAFETY: NULL or a live `H::Rust` box, per contract; `as_ref` maps NULL to None.
+    unsafe { ptr.cast::<H::Rust>().as_ref() }.ok_or(D3PO_NULL_POINTER)
 }
 
-/// Mutably borrows a handle.
+/// Mutably borrows the value behind a handle.
 ///
 /// # Safety
-/// `ptr` must be NULL or a live handle of type `T` not used elsewhere during the call.
-pub(crate) unsafe fn handle_mut<'a, T>(ptr: *mut T) -> Result<&'a mut T, d3po_result> {
-    // SAFETY: NULL or a live, exclusively used handle, per contract.
-    unsafe { ptr.as_mut() }.ok_or(D3PO_NULL_POINTER)
+/// As [`handle`], and the handle must not be used elsewhere during the call.
+pub(crate) unsafe fn handle_mut<'a, H: Handle>(
+    ptr: *mut H,
+) -> Result<&'a mut H::Rust, d3po_result> {
+    // SAFETY: NULL or a live, exclusively used `H::Rust` box, per contract.
+    unsafe { ptr.cast::<H::Rust>().as_mut() }.ok_or(D3PO_NULL_POINTER)
 }

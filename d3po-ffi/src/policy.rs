@@ -2,11 +2,11 @@
 
 use std::ffi::c_char;
 
-use d3po_infer::{ModelFile, Policy, Preference, Scratch};
+use d3po_infer::{OwnedPolicy, Policy, Preference, Scratch};
 
 use crate::boundary::{
-    floats, floats_mut, free_handle, guard, handle, handle_mut, into_handle, require, utf8,
-    write_out,
+    Handle, floats, floats_mut, free_handle, guard, handle, handle_mut, into_handle, require,
+    utf8, write_out,
 };
 use crate::result::d3po_result::{self, *};
 
@@ -18,55 +18,37 @@ use crate::result::d3po_result::{self, *};
 /// thread), or serialise calls on a shared one.
 #[allow(non_camel_case_types)]
 pub struct d3po_policy {
-    /// Borrows `params`; declared first so it is dropped before them.
-    policy: Policy<'static>,
-    /// The weights, leaked from a `Box<[f32]>` so that `policy` can borrow
-    /// them for the handle's life; reclaimed in `Drop`.
-    params: *mut [f32],
+    _opaque: [u8; 0],
+}
+
+impl Handle for d3po_policy {
+    type Rust = LoadedPolicy;
+}
+
+/// What a `d3po_policy` points to.
+pub(crate) struct LoadedPolicy {
+    model: OwnedPolicy,
     pub(crate) pref: Preference,
     /// Sequence number of the channel update in force (0: set locally).
     pub(crate) applied_seq: u64,
     scratch: Scratch,
 }
 
-impl d3po_policy {
-    pub(crate) fn from_bytes(bytes: &[u8]) -> Result<Self, d3po_result> {
-        let layout = ModelFile::parse(bytes)?.layout;
-        // Everything fallible that needs no storage comes first, so that the
-        // only failure after the allocation is the copy itself.
+impl LoadedPolicy {
+    fn from_bytes(bytes: &[u8]) -> Result<Self, d3po_result> {
+        let model = OwnedPolicy::from_bytes(bytes)?;
         let uniform = [1.0f32; d3po_infer::limits::MAX_PREF_DIM];
-        let pref = Preference::new(&uniform[..layout.pref_dim()])?;
-        let raw: *mut [f32] = Box::into_raw(vec![0f32; layout.param_count()].into_boxed_slice());
-        // SAFETY: `raw` comes from Box::into_raw just above, so it is valid,
-        // aligned and unaliased; the `'static` borrow lives in `policy`, which
-        // never leaves this struct and is dropped before `raw` is freed.
-        let storage: &'static mut [f32] = unsafe { &mut *raw };
-        match Policy::from_bytes_into(bytes, storage) {
-            Ok(policy) => Ok(d3po_policy {
-                policy,
-                params: raw,
-                pref,
-                applied_seq: 0,
-                scratch: Scratch::new(),
-            }),
-            Err(e) => {
-                // SAFETY: `raw` is from Box::into_raw and the failed load holds no borrow.
-                drop(unsafe { Box::from_raw(raw) });
-                Err(e.into())
-            }
-        }
+        let pref = Preference::new(&uniform[..model.policy().pref_dim()])?;
+        Ok(LoadedPolicy {
+            model,
+            pref,
+            applied_seq: 0,
+            scratch: Scratch::new(),
+        })
     }
 
-    pub(crate) fn policy(&self) -> &Policy<'static> {
-        &self.policy
-    }
-}
-
-impl Drop for d3po_policy {
-    fn drop(&mut self) {
-        // SAFETY: `params` is from Box::into_raw in `from_bytes` and freed only
-        // here; `policy`'s borrow is never used again (the struct is going away).
-        drop(unsafe { Box::from_raw(self.params) });
+    pub(crate) fn policy(&self) -> Policy<'_> {
+        self.model.policy()
     }
 }
 
@@ -89,9 +71,9 @@ pub unsafe extern "C" fn d3po_policy_load(
         }
         // SAFETY: non-NULL; `len` readable bytes is the caller's contract.
         let bytes = unsafe { std::slice::from_raw_parts(bytes, len) };
-        let policy = d3po_policy::from_bytes(bytes)?;
+        let policy = LoadedPolicy::from_bytes(bytes)?;
         // SAFETY: `out` checked by `require`; valid for writes per contract.
-        unsafe { write_out(out, into_handle(policy)) }
+        unsafe { write_out(out, into_handle::<d3po_policy>(policy)) }
     })
 }
 
@@ -109,9 +91,9 @@ pub unsafe extern "C" fn d3po_policy_load_path(
         // SAFETY: NULL or a NUL-terminated string, per contract.
         let path = unsafe { utf8(path) }?;
         let bytes = std::fs::read(path).map_err(|_| D3PO_IO)?;
-        let policy = d3po_policy::from_bytes(&bytes)?;
+        let policy = LoadedPolicy::from_bytes(&bytes)?;
         // SAFETY: `out` checked by `require`; valid for writes per contract.
-        unsafe { write_out(out, into_handle(policy)) }
+        unsafe { write_out(out, into_handle::<d3po_policy>(policy)) }
     })
 }
 
@@ -135,7 +117,7 @@ pub unsafe extern "C" fn d3po_policy_obs_dim(
     out: *mut usize,
 ) -> d3po_result {
     // SAFETY: per contract (NULL or live handle; `out` writable or NULL).
-    guard(|| unsafe { write_out(out, handle(policy)?.policy.obs_dim()) })
+    guard(|| unsafe { write_out(out, handle(policy)?.policy().obs_dim()) })
 }
 
 /// Writes the preference dimension (number of objectives) to `*out`.
@@ -148,7 +130,7 @@ pub unsafe extern "C" fn d3po_policy_pref_dim(
     out: *mut usize,
 ) -> d3po_result {
     // SAFETY: per contract (NULL or live handle; `out` writable or NULL).
-    guard(|| unsafe { write_out(out, handle(policy)?.policy.pref_dim()) })
+    guard(|| unsafe { write_out(out, handle(policy)?.policy().pref_dim()) })
 }
 
 /// Writes the length of the action buffer `d3po_policy_act` fills to `*out`
@@ -162,7 +144,7 @@ pub unsafe extern "C" fn d3po_policy_action_len(
     out: *mut usize,
 ) -> d3po_result {
     // SAFETY: per contract (NULL or live handle; `out` writable or NULL).
-    guard(|| unsafe { write_out(out, handle(policy)?.policy.action_len()) })
+    guard(|| unsafe { write_out(out, handle(policy)?.policy().action_len()) })
 }
 
 /// Sets the preference ω (`len` must equal the preference dimension; entries
@@ -182,7 +164,7 @@ pub unsafe extern "C" fn d3po_policy_set_preference(
         let p = unsafe { handle_mut(policy) }?;
         // SAFETY: NULL or `len` floats, per contract.
         let raw = unsafe { floats(pref, len) }?;
-        p.pref = Preference::for_dim(raw, p.policy.pref_dim())?;
+        p.pref = Preference::for_dim(raw, p.policy().pref_dim())?;
         p.applied_seq = 0;
         Ok(())
     })
@@ -250,7 +232,9 @@ pub unsafe extern "C" fn d3po_policy_act(
         let obs = unsafe { floats(obs, obs_len) }?;
         // SAFETY: NULL or `out_len` writable floats, per contract.
         let out = unsafe { floats_mut(out, out_len) }?;
-        p.policy.act_with(&mut p.scratch, obs, &p.pref, out)?;
+        p.model
+            .policy()
+            .act_with(&mut p.scratch, obs, &p.pref, out)?;
         Ok(())
     })
 }

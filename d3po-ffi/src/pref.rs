@@ -7,7 +7,7 @@ use d3po_infer::Preference;
 use d3po_infer::ipc::{PrefPublisher, PrefSubscriber, PrefUpdate};
 
 use crate::boundary::{
-    floats, free_handle, guard, handle_mut, into_handle, require, utf8, write_out,
+    Handle, floats, free_handle, guard, handle_mut, into_handle, require, utf8, write_out,
 };
 use crate::policy::d3po_policy;
 use crate::result::d3po_result;
@@ -16,13 +16,21 @@ use crate::result::d3po_result;
 /// the thread that opened it.
 #[allow(non_camel_case_types)]
 pub struct d3po_pref_subscriber {
-    inner: PrefSubscriber,
+    _opaque: [u8; 0],
+}
+
+impl Handle for d3po_pref_subscriber {
+    type Rust = PrefSubscriber;
 }
 
 /// Publisher to a preference service (opaque); one live publisher per service.
 #[allow(non_camel_case_types)]
 pub struct d3po_pref_publisher {
-    inner: PrefPublisher,
+    _opaque: [u8; 0],
+}
+
+impl Handle for d3po_pref_publisher {
+    type Rust = PrefPublisher;
 }
 
 /// iceoryx2 logs warnings (e.g. "no config file") to stderr by default; a
@@ -51,7 +59,7 @@ pub unsafe extern "C" fn d3po_pref_subscriber_open(
         quiet_iceoryx2();
         let inner = PrefSubscriber::open(name)?;
         // SAFETY: checked by `require`; writable per contract.
-        unsafe { write_out(out, into_handle(d3po_pref_subscriber { inner })) }
+        unsafe { write_out(out, into_handle::<d3po_pref_subscriber>(inner)) }
     })
 }
 
@@ -94,7 +102,7 @@ pub unsafe extern "C" fn d3po_pref_poll(
         if !seq.is_null() {
             require(seq)?;
         }
-        let did_change = match sub.inner.poll() {
+        let did_change = match sub.poll() {
             PrefUpdate::Unchanged => false,
             PrefUpdate::Changed { seq, pref } => {
                 policy.pref = Preference::for_dim(pref.as_slice(), policy.policy().pref_dim())?;
@@ -133,7 +141,7 @@ pub unsafe extern "C" fn d3po_pref_publisher_open(
         quiet_iceoryx2();
         let inner = PrefPublisher::open(name)?;
         // SAFETY: checked by `require`; writable per contract.
-        unsafe { write_out(out, into_handle(d3po_pref_publisher { inner })) }
+        unsafe { write_out(out, into_handle::<d3po_pref_publisher>(inner)) }
     })
 }
 
@@ -160,7 +168,7 @@ pub unsafe extern "C" fn d3po_pref_publish(
         if !seq.is_null() {
             require(seq)?;
         }
-        let n = p.inner.publish(raw)?;
+        let n = p.publish(raw)?;
         if !seq.is_null() {
             // SAFETY: non-NULL and aligned (checked above); writable per contract.
             unsafe { write_out(seq, n) }?;

@@ -1,5 +1,7 @@
 //! Result codes: every function returns one; `d3po_strerror` names it.
 
+use std::ffi::{CStr, c_int};
+
 use d3po_infer::Error;
 use d3po_infer::ipc::IpcError;
 
@@ -58,73 +60,73 @@ pub enum d3po_result {
 
 use d3po_result::*;
 
-/// Every code with its message, for `d3po_strerror` (and its test).
-pub(crate) const MESSAGES: &[(d3po_result, &str)] = &[
-    (D3PO_OK, "success\0"),
-    (D3PO_NULL_POINTER, "a required pointer argument is NULL\0"),
-    (
+impl d3po_result {
+    /// Every code, so that `d3po_strerror` can find one from a C `int`
+    /// without a cast (a unit test checks it against the header's enum).
+    pub(crate) const ALL: [d3po_result; 23] = [
+        D3PO_OK,
+        D3PO_NULL_POINTER,
         D3PO_MISALIGNED,
-        "a float pointer is not aligned for float\0",
-    ),
-    (
         D3PO_PANIC,
-        "internal panic caught at the libd3po boundary (a bug)\0",
-    ),
-    (D3PO_INTERNAL, "unexpected internal error (a bug)\0"),
-    (
+        D3PO_INTERNAL,
         D3PO_INVALID_UTF8,
-        "path or service name is not valid UTF-8\0",
-    ),
-    (D3PO_IO, "model file could not be read\0"),
-    (D3PO_MODEL_INVALID, "not a valid d3po model file\0"),
-    (D3PO_MODEL_VERSION, "model format version not supported\0"),
-    (
+        D3PO_IO,
+        D3PO_MODEL_INVALID,
+        D3PO_MODEL_VERSION,
         D3PO_MODEL_CHECKSUM,
-        "model checksum mismatch (file corrupt)\0",
-    ),
-    (
         D3PO_OBS_LENGTH,
-        "observation length differs from the model's\0",
-    ),
-    (
         D3PO_OBS_NON_FINITE,
-        "observation entry is NaN or infinite\0",
-    ),
-    (
         D3PO_OUTPUT_LENGTH,
-        "output buffer length differs from what the call writes\0",
-    ),
-    (D3PO_NON_FINITE_OUTPUT, "policy output is NaN or infinite\0"),
-    (
+        D3PO_NON_FINITE_OUTPUT,
         D3PO_PREF_LENGTH,
-        "preference length differs from the model's\0",
-    ),
-    (
         D3PO_PREF_NON_FINITE,
-        "preference entry is NaN or infinite\0",
-    ),
-    (D3PO_PREF_NEGATIVE, "preference entry is negative\0"),
-    (D3PO_PREF_ZERO, "preference is all zeros\0"),
-    (D3PO_IPC_SERVICE_NAME, "invalid iceoryx2 service name\0"),
-    (
+        D3PO_PREF_NEGATIVE,
+        D3PO_PREF_ZERO,
+        D3PO_IPC_SERVICE_NAME,
         D3PO_IPC_UNAVAILABLE,
-        "preference service could not be opened\0",
-    ),
-    (
         D3PO_IPC_INCOMPATIBLE,
-        "service exists but is not a d3po preference channel\0",
-    ),
-    (
         D3PO_IPC_PUBLISHER_BUSY,
-        "another live publisher holds this service\0",
-    ),
-    (
         D3PO_IPC_SLOT_HELD,
-        "preference slot held by a process killed mid-write\0",
-    ),
-];
+    ];
 
-pub(crate) const UNKNOWN: &str = "unknown d3po result code\0";
+    /// The code with this value, if any.
+    pub(crate) fn from_int(code: c_int) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| *c as c_int == code)
+    }
+
+    /// The static message of `d3po_strerror`. An exhaustive `match`: a new
+    /// code does not compile until it has one.
+    pub(crate) const fn message(self) -> &'static CStr {
+        match self {
+            D3PO_OK => c"success",
+            D3PO_NULL_POINTER => c"a required pointer argument is NULL",
+            D3PO_MISALIGNED => c"a float pointer is not aligned for float",
+            D3PO_PANIC => c"internal panic caught at the libd3po boundary (a bug)",
+            D3PO_INTERNAL => c"unexpected internal error (a bug)",
+            D3PO_INVALID_UTF8 => c"path or service name is not valid UTF-8",
+            D3PO_IO => c"model file could not be read",
+            D3PO_MODEL_INVALID => c"not a valid d3po model file",
+            D3PO_MODEL_VERSION => c"model format version not supported",
+            D3PO_MODEL_CHECKSUM => c"model checksum mismatch (file corrupt)",
+            D3PO_OBS_LENGTH => c"observation length differs from the model's",
+            D3PO_OBS_NON_FINITE => c"observation entry is NaN or infinite",
+            D3PO_OUTPUT_LENGTH => c"output buffer length differs from what the call writes",
+            D3PO_NON_FINITE_OUTPUT => c"policy output is NaN or infinite",
+            D3PO_PREF_LENGTH => c"preference length differs from the model's",
+            D3PO_PREF_NON_FINITE => c"preference entry is NaN or infinite",
+            D3PO_PREF_NEGATIVE => c"preference entry is negative",
+            D3PO_PREF_ZERO => c"preference is all zeros",
+            D3PO_IPC_SERVICE_NAME => c"invalid iceoryx2 service name",
+            D3PO_IPC_UNAVAILABLE => c"preference service could not be opened",
+            D3PO_IPC_INCOMPATIBLE => c"service exists but is not a d3po preference channel",
+            D3PO_IPC_PUBLISHER_BUSY => c"another live publisher holds this service",
+            D3PO_IPC_SLOT_HELD => c"preference slot held by a process killed mid-write",
+        }
+    }
+}
+
+/// `d3po_strerror` for a value that is no code.
+pub(crate) const UNKNOWN: &CStr = c"unknown d3po result code";
 
 impl From<Error> for d3po_result {
     fn from(e: Error) -> Self {
@@ -176,11 +178,39 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_message_is_nul_terminated_once_and_codes_are_unique() {
-        for (i, (code, msg)) in MESSAGES.iter().enumerate() {
-            assert_eq!(msg.find('\0'), Some(msg.len() - 1), "{code:?}");
-            assert!(MESSAGES[..i].iter().all(|(c, _)| c != code));
+    fn every_code_is_listed_once_and_matches_the_header() {
+        // The header's enum (cbindgen's reading of the enum above, kept
+        // fresh by tests/header.rs) is the reference for what ALL must hold.
+        let header = include_str!("../../include/d3po.h");
+        let body = header
+            .split_once("typedef enum {")
+            .and_then(|(_, rest)| rest.split_once("} d3po_result;"))
+            .map(|(body, _)| body)
+            .expect("include/d3po.h declares the d3po_result enum");
+        let declared: Vec<(String, c_int)> = body
+            .lines()
+            .map(str::trim)
+            .filter(|l| l.starts_with("D3PO_"))
+            .map(|l| {
+                let (name, value) = l.trim_end_matches(',').split_once(" = ").unwrap();
+                (name.to_string(), value.parse().unwrap())
+            })
+            .collect();
+        let listed: Vec<(String, c_int)> = d3po_result::ALL
+            .iter()
+            .map(|c| (format!("{c:?}"), *c as c_int))
+            .collect();
+        assert_eq!(listed, declared);
+        for code in d3po_result::ALL {
+            assert_eq!(d3po_result::from_int(code as c_int), Some(code));
+            assert!(!code.message().is_empty(), "{code:?}");
         }
+        assert_eq!(d3po_result::from_int(-1), None);
+        assert_eq!(d3po_result::from_int(9), None);
+    }
+
+    #[test]
+    fn errors_map_to_their_codes() {
         assert_eq!(d3po_result::from(Error::PrefZero), D3PO_PREF_ZERO);
         assert_eq!(
             d3po_result::from(IpcError::InvalidPreference(Error::PrefNegative {

@@ -2,7 +2,7 @@
 
 use std::ffi::{c_char, c_int};
 
-use crate::result::{MESSAGES, UNKNOWN};
+use crate::result::{UNKNOWN, d3po_result};
 
 /// The library version, e.g. `"0.1.0"` (static string, never NULL).
 #[unsafe(no_mangle)]
@@ -14,9 +14,7 @@ pub extern "C" fn d3po_version() -> *const c_char {
 /// unknown codes get a generic message). Never NULL; do not free.
 #[unsafe(no_mangle)]
 pub extern "C" fn d3po_strerror(code: c_int) -> *const c_char {
-    let msg = MESSAGES
-        .iter()
-        .find(|(c, _)| *c as c_int == code)
-        .map_or(UNKNOWN, |(_, m)| m);
-    msg.as_ptr().cast()
+    d3po_result::from_int(code)
+        .map_or(UNKNOWN, d3po_result::message)
+        .as_ptr()
 }
