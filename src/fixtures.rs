@@ -2,6 +2,12 @@
 //! the integration tests in `tests/`, the criterion benchmarks in `benches/`
 //! and the examples.
 
+// The README's Rust examples run as doc tests of this crate (`cargo test
+// --doc`), so the README cannot drift from the API.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
 use d3po_infer::format::{
     ActionSpace, Activation, Header, Layout, Squash, encoded_len, write_model,
 };

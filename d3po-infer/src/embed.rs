@@ -9,9 +9,12 @@ pub struct AlignedBytes<B: ?Sized>(pub B);
 ///
 /// Expands to a `&'static [u8]`:
 ///
-/// ```ignore
-/// static MODEL: &[u8] = d3po_infer::include_model!("../models/building.d3po");
-/// let policy = d3po_infer::Policy::from_bytes(MODEL)?;
+/// ```
+/// // Relative to this source file, as for `include_bytes!`.
+/// static MODEL: &[u8] = d3po_infer::include_model!("../tests/data/example.d3po");
+/// let policy = d3po_infer::Policy::from_bytes(MODEL)?;   // no copy: weights used in place
+/// assert_eq!((policy.obs_dim(), policy.pref_dim(), policy.action_len()), (29, 9, 23));
+/// # Ok::<(), d3po_infer::Error>(())
 /// ```
 #[macro_export]
 macro_rules! include_model {

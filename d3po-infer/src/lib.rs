@@ -5,15 +5,21 @@
 //! on any input.
 //!
 //! ```
-//! # fn demo(model_bytes: &[u8]) -> Result<(), d3po_infer::Error> {
 //! use d3po_infer::Policy;
+//! // A model with 29 observations, 9 objectives and 23 actions (the doc
+//! // examples' file: random weights in building-9d's shape).
+//! let model_bytes: &[u8] = include_bytes!("../tests/data/example.d3po");
 //! let mut storage = [0f32; 4096];            // or Policy::from_bytes for zero-copy
 //! let policy = Policy::from_bytes_into(model_bytes, &mut storage)?;
-//! let obs = [0.0f32; 2];
-//! let pref = [0.7f32, 0.3];                  // normalised to sum 1 if it does not
-//! let mut action = [0.0f32; 1];
+//! let obs = [0.5f32; 29];
+//! let pref = [3.0f32, 1.0, 1.0, 3.0, 1.0, 1.0, 3.0, 1.0, 1.0]; // normalised to sum 1
+//! let mut action = [0.0f32; 23];
 //! policy.act(&obs, &pref, &mut action)?;
-//! # Ok(()) }
+//! // Clipped to the action bounds stored in the file.
+//! let layout = policy.layout();
+//! let (low, high) = (&policy.params()[layout.action_low()], &policy.params()[layout.action_high()]);
+//! assert!(action.iter().zip(low).zip(high).all(|((a, lo), hi)| lo <= a && a <= hi));
+//! # Ok::<(), d3po_infer::Error>(())
 //! ```
 //!
 //! * [`format`] — the model file: [`format::ModelFile::parse`] validates every
@@ -29,9 +35,10 @@
 //! * [`ipc`] (feature `ipc`, needs std) — a live preference channel over
 //!   iceoryx2 shared memory for running controllers.
 //!
-//! Evaluation needs a [`Scratch`] of 2.3 KiB (sized by the compile-time
-//! limits in [`limits`]): on the stack per call with [`Policy::act`], or kept
-//! by the caller with [`Policy::act_with`].
+//! Evaluation needs a [`Scratch`] of 3.25 KiB (sized by the compile-time
+//! limits in [`limits`]; the size is asserted at compile time): on the stack
+//! per call with [`Policy::act`], or kept by the caller with
+//! [`Policy::act_with`].
 #![cfg_attr(not(test), no_std)]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]

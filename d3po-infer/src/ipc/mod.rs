@@ -4,16 +4,19 @@
 //! running controller ([`PrefSubscriber`]) picks up the newest one on its next
 //! tick with [`PrefSubscriber::poll`] — no lock, no syscall, no blocking.
 //!
-//! ```no_run
-//! # fn demo() -> Result<(), d3po_infer::ipc::IpcError> {
+//! ```
 //! use d3po_infer::ipc::{PrefPublisher, PrefSubscriber, PrefUpdate};
-//! let mut sub = PrefSubscriber::open("building/floor3/pref")?;   // controller
-//! let mut publ = PrefPublisher::open("building/floor3/pref")?;   // operator tool
-//! publ.publish(&[0.2, 0.3, 0.5])?;
-//! if let PrefUpdate::Changed { seq, pref } = sub.poll() {
-//!     println!("applying update {seq}: {:?}", pref.as_slice());
+//! let mut sub = PrefSubscriber::open("d3po-doc/floor3/pref")?;   // controller
+//! let mut publ = PrefPublisher::open("d3po-doc/floor3/pref")?;   // operator tool
+//! let seq = publ.publish(&[2.0, 3.0, 5.0])?;                     // checked, normalised
+//! match sub.poll() {
+//!     PrefUpdate::Changed { seq: applied, pref } => {
+//!         assert_eq!((applied, pref.as_slice()), (seq, &[0.2, 0.3, 0.5][..]));
+//!     }
+//!     other => panic!("expected the update, got {other:?}"),
 //! }
-//! # Ok(()) }
+//! assert!(matches!(sub.poll(), PrefUpdate::Unchanged));           // reported once
+//! # Ok::<(), d3po_infer::ipc::IpcError>(())
 //! ```
 //!
 //! # Why a blackboard, not publish-subscribe

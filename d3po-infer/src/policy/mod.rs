@@ -20,7 +20,7 @@ use crate::preference::Preference;
 /// A policy ready to evaluate: a validated [`Layout`] bound to its parameters.
 ///
 /// Evaluation never panics or allocates; its only memory is a [`Scratch`]
-/// (2.3 KiB, on the stack unless the caller provides one). A `Policy` is
+/// (3.25 KiB, on the stack unless the caller provides one). A `Policy` is
 /// `Copy` and `Sync`: share one between threads freely.
 #[derive(Clone, Copy, Debug)]
 pub struct Policy<'a> {

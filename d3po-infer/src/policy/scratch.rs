@@ -1,6 +1,6 @@
 use crate::limits::{INPUT_CHUNK, MAX_HIDDEN_WIDTH};
 
-/// Evaluation scratch space (about 2.3 KiB).
+/// Evaluation scratch space: 3328 bytes (3.25 KiB), asserted at compile time.
 ///
 /// [`Policy::act`](crate::Policy::act) creates one on the stack per call;
 /// zero-initialising it is part of that call's cost. A control loop that
@@ -23,6 +23,13 @@ impl Scratch {
         }
     }
 }
+
+// The size the docs state (here, in lib.rs and on `Policy`; README refers to
+// them): changing a limit must come with updating those.
+const _: () = assert!(
+    core::mem::size_of::<Scratch>() == 3328,
+    "Scratch changed size: update the size stated in the docs"
+);
 
 impl Default for Scratch {
     fn default() -> Self {
