@@ -80,6 +80,41 @@ fn train_writes_a_run_directory_that_eval_reads() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// building-9d's hypervolume (9 objectives) is ~10³¹: the summary line shows
+/// it in scientific notation, eval.json keeps the full number.
+#[test]
+fn large_numbers_read_as_scientific_in_the_summary_line() {
+    let out = tmp_dir("sci");
+    let run = bin()
+        .args([
+            "train",
+            "--env",
+            "building-9d",
+            "--steps",
+            "512",
+            "--set",
+            "eval_prefs=2",
+            "--set",
+            "eval_episodes=1",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("eval.json")).unwrap()).unwrap();
+    let hv = report["metrics"]["hv"]["value"].as_f64().unwrap();
+    assert!(hv > 1e20, "building-9d HV {hv} (the premise of this test)");
+    let done = stderr.lines().find(|l| l.starts_with("done: ")).unwrap();
+    assert!(
+        done.contains(&format!("final HV {hv:.3e} (")),
+        "expected HV {hv:.3e} in: {done}"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 #[test]
 fn resume_continues_a_run_from_its_checkpoint() {
     let out = tmp_dir("resume");

@@ -3,6 +3,7 @@ pub mod demo;
 pub mod env;
 pub mod eval;
 pub mod export;
+pub mod human;
 pub mod metrics;
 pub mod pref;
 pub mod train;

@@ -17,6 +17,8 @@ use d3po_train::algo::{Config, Preset};
 use d3po_train::env::EnvOptions;
 use d3po_train::eval::policy_eval::{EvalReport, Protocol};
 use serde_json::Value;
+
+use super::human::{self, Num};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -214,8 +216,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         )?;
         if !args.quiet {
             eprintln!(
-                "initial policy: HV {:.6}, EU {:.6}",
-                initial.metrics.hv.value, initial.metrics.eu
+                "initial policy: HV {}, EU {}",
+                Num(initial.metrics.hv.value),
+                Num(initial.metrics.eu)
             );
         }
     }
@@ -260,7 +263,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             let ret = line
                 .episode_return
                 .as_ref()
-                .map_or("-".into(), |r| format!("{r:.3?}"));
+                .map_or("-".into(), |r| human::list(r, 3));
             eprintln!(
                 "{:>6.1}% {:>10} steps {:>9.0} steps/s  return {ret}  kl {:.4} clip {:.2} cancel {:.2} conflict {:.2} std {:.3}{}",
                 100.0 * trainer.steps as f64 / args.steps as f64,
@@ -272,7 +275,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                 line.stats.gradient_conflict,
                 line.stats.mean_std,
                 line.eval_hv
-                    .map_or(String::new(), |hv| format!("  eval HV {hv:.4}")),
+                    .map_or(String::new(), |hv| format!("  eval HV {:.4}", Num(hv))),
             );
         }
     }
@@ -290,20 +293,20 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let (rollout_s, update_s) = trainer.split_seconds();
     let done_here = trainer.steps_this_run();
     eprintln!(
-        "done: {} steps in {:.1} s ({:.0} steps/s; rollout {:.1} s, update {:.1} s). final HV {:.6} ({}), EU {:.6}, SP {:.6}, {} front points → {}",
+        "done: {} steps in {:.1} s ({:.0} steps/s; rollout {:.1} s, update {:.1} s). final HV {} ({}), EU {}, SP {}, {} front points → {}",
         trainer.steps,
         seconds,
         done_here as f64 / seconds,
         rollout_s,
         update_s,
-        m.hv.value,
+        Num(m.hv.value),
         if m.hv.is_exact() {
             "exact"
         } else {
             "Monte-Carlo"
         },
-        m.eu,
-        m.sparsity_morl_baselines,
+        Num(m.eu),
+        Num(m.sparsity_morl_baselines),
         m.cardinality,
         out.display()
     );
