@@ -433,7 +433,10 @@ proptest! {
 /// format change cannot leave the docs running against a stale file.
 #[test]
 fn committed_doc_example_model_is_current() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/d3po-infer/tests/data/example.d3po");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/d3po-infer/tests/data/example.d3po"
+    );
     let committed = std::fs::read(path).unwrap();
     let expected = random_model(&Shape::continuous(29, 9, &[8], 23), 9);
     assert!(

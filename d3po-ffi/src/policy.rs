@@ -5,8 +5,8 @@ use std::ffi::c_char;
 use d3po_infer::{OwnedPolicy, Policy, Preference, Scratch};
 
 use crate::boundary::{
-    Handle, floats, floats_mut, free_handle, guard, handle, handle_mut, into_handle, require,
-    utf8, write_out,
+    Handle, floats, floats_mut, free_handle, guard, handle, handle_mut, into_handle, require, utf8,
+    write_out,
 };
 use crate::result::d3po_result::{self, *};
 

@@ -64,8 +64,8 @@ mod preference;
 pub use embed::AlignedBytes;
 pub use error::Error;
 pub use format::{ActionSpace, Activation, Header, Layout, ModelFile, Squash};
-pub use policy::tanh::fast_tanh;
 #[cfg(feature = "alloc")]
 pub use policy::OwnedPolicy;
+pub use policy::tanh::fast_tanh;
 pub use policy::{Policy, Scratch};
 pub use preference::Preference;

@@ -39,7 +39,8 @@ fn model_file(name: &str) -> PathBuf {
         &mut rng,
     )
     .unwrap();
-    let bytes = d3po_train::algo::export::encode(&actor, None, 10.0, ActionSquash::Tanh, &spec).unwrap();
+    let bytes =
+        d3po_train::algo::export::encode(&actor, None, 10.0, ActionSquash::Tanh, &spec).unwrap();
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("demo_server");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(name);

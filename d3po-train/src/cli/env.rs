@@ -17,8 +17,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 use clap::{ArgGroup, Args, Subcommand};
 use d3po_train::env::{
-    Action, ActionSpace, BatchActions, EnvError, EnvOptions, EnvSpec, MoEnv, VectorEnv, ids,
-    make, registry,
+    Action, ActionSpace, BatchActions, EnvError, EnvOptions, EnvSpec, MoEnv, VectorEnv, ids, make,
+    registry,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -174,7 +174,8 @@ fn spec_json(spec: &EnvSpec, python: bool) -> serde_json::Value {
 
 fn describe(id: &str, options: &[String]) -> anyhow::Result<()> {
     let env = make(id, parse_options(options)?)?;
-    let text = serde_json::to_string_pretty(&spec_json(env.spec(), registry::python_id(id).is_some()))?;
+    let text =
+        serde_json::to_string_pretty(&spec_json(env.spec(), registry::python_id(id).is_some()))?;
     println!("{text}");
     Ok(())
 }

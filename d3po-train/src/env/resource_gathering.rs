@@ -23,9 +23,9 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::checks::{check_len, discrete_index};
-use crate::dominance::non_dominated_points;
 use super::seeding;
 use super::{Action, ActionSpace, BoxSpace, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo};
+use crate::dominance::non_dominated_points;
 
 const ID: &str = "resource-gathering-v0";
 const SIZE: usize = 5;
