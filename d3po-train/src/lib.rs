@@ -1,17 +1,26 @@
 //! d3po-train: the D3PO trainer, multi-objective environments and the
 //! evaluation toolkit.
 //!
+//! * [`dominance`] — Pareto dominance and the non-dominated filter (used by
+//!   the envs' known fronts and by the metrics).
 //! * [`env`] — the [`env::MoEnv`] interface, native environments, vector env, registry.
 //! * [`eval`] — Pareto filter, hypervolume, expected utility, sparsity, IGD,
 //!   preference sets and policy evaluation.
 //! * [`nn`] — MLP with hand-written backprop on faer, Adam, action distributions.
-//! * [`demo`] — the live web demo (policy process + server over iceoryx2).
-//! * [`algo`] — D3PO learning; [`export`] — to the d3po-infer model file; [`plot`] — front SVGs.
+//! * [`demo`] (feature `demo`) — the live web demo (policy process + server
+//!   over iceoryx2).
+//! * [`algo`] — D3PO learning, and the export of its actor to the d3po-infer
+//!   model file ([`algo::export`]); [`plot`] — front SVGs.
+//!
+//! Features: `demo` (the live demo: axum, tokio, iceoryx2) and `cli` (the
+//! `d3po-train` binary: clap, and `demo`), both on by default. The library
+//! alone needs neither: `default-features = false`.
 
 pub mod algo;
+#[cfg(feature = "demo")]
 pub mod demo;
+pub mod dominance;
 pub mod env;
 pub mod eval;
-pub mod export;
 pub mod nn;
 pub mod plot;

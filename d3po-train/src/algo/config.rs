@@ -4,7 +4,7 @@ use anyhow::{bail, ensure};
 use serde::{Deserialize, Serialize};
 
 /// Where ω first meets the clipped surrogate (paper App. F, Eq. 11–13).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Scalarization {
     /// Early Scalarization: ω·A, then one clipped surrogate.
@@ -16,7 +16,7 @@ pub enum Scalarization {
 }
 
 /// How per-objective rewards are scaled before GAE.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RewardNorm {
     /// Divide by the running std of the discounted return (Gymnasium's
@@ -31,7 +31,7 @@ pub enum RewardNorm {
 
 /// Whose statistics scale a per-objective signal (`reward_scope`: rewards
 /// before GAE; `adv_scope`: advantages inside the LSW surrogate).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum NormScope {
     /// Each objective by its own std: every objective gets unit scale, so
@@ -46,7 +46,7 @@ pub enum NormScope {
 }
 
 /// How a Gaussian sample becomes an env action.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum ActionSquash {
     /// The sample goes to the env as is and the env clips it to its bounds
@@ -64,7 +64,7 @@ pub enum ActionSquash {
 }
 
 /// Named starting points; every field can still be overridden.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Preset {
     /// The default: App. J, with the settings it leaves open chosen per
@@ -76,7 +76,6 @@ pub enum Preset {
     /// Humanoid), rewards scaled by the running std of each objective's
     /// return, advantages normalised per objective.
     #[serde(rename = "paper-literal")]
-    #[value(name = "paper-literal")]
     PaperLiteral,
     /// The authors' public code (reference-systems §1).
     Authors,

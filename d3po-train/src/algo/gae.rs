@@ -25,7 +25,7 @@ pub fn gae(input: &GaeInput<'_>, gamma: f64, lambda: f64, adv: &mut Rows, ret: &
     // A_{t+1} of each env, per objective: the recursion runs backwards in time.
     let mut carry = vec![vec![0.0f64; d]; n];
     for t in (0..steps).rev() {
-        for e in 0..n {
+        for (e, c) in carry.iter_mut().enumerate() {
             let k = t * n + e;
             let cont = if input.episode_end[k] { 0.0 } else { 1.0 };
             let (r, v, v_next) = (
@@ -33,7 +33,7 @@ pub fn gae(input: &GaeInput<'_>, gamma: f64, lambda: f64, adv: &mut Rows, ret: &
                 input.values.row(k),
                 input.next_values.row(k),
             );
-            let (a_out, g_out, c) = (adv.row_mut(k), ret.row_mut(k), &mut carry[e]);
+            let (a_out, g_out) = (adv.row_mut(k), ret.row_mut(k));
             for i in 0..d {
                 let delta = r[i] as f64 + gamma * v_next[i] as f64 - v[i] as f64;
                 let a = delta + gamma * lambda * cont * c[i];

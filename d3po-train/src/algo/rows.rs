@@ -24,7 +24,7 @@ impl Rows {
     /// multiple of `width`).
     pub fn from_flat(data: Vec<f32>, width: usize) -> Self {
         assert!(
-            width > 0 && data.len() % width == 0,
+            width > 0 && data.len().is_multiple_of(width),
             "{} values do not make rows of width {width}",
             data.len()
         );

@@ -12,15 +12,40 @@
 //! `model_initial.d3po` (the untrained policy).
 
 use anyhow::{Context, bail};
-use clap::Args;
+use clap::{Args, ValueEnum};
 use d3po_train::algo::trainer::{Checkpoint, RunSpec, Trainer};
 use d3po_train::algo::{Config, Preset};
 use d3po_train::env::EnvOptions;
 use d3po_train::eval::policy_eval::{EvalReport, Protocol};
 use serde_json::Value;
+
+use super::human::{self, Num};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// `--preset`: the command line's names for [`Preset`] (the library's
+/// config types know nothing of clap).
+#[derive(Clone, Copy, ValueEnum)]
+enum PresetArg {
+    /// App. J, with the settings it leaves open chosen per env by measurement (the default).
+    Paper,
+    /// App. J read literally for every env.
+    #[value(name = "paper-literal")]
+    PaperLiteral,
+    /// The authors' public code (reference-systems §1).
+    Authors,
+}
+
+impl From<PresetArg> for Preset {
+    fn from(p: PresetArg) -> Self {
+        match p {
+            PresetArg::Paper => Preset::Paper,
+            PresetArg::PaperLiteral => Preset::PaperLiteral,
+            PresetArg::Authors => Preset::Authors,
+        }
+    }
+}
 
 /// Arguments of `train`.
 #[derive(Args)]
@@ -37,9 +62,10 @@ pub struct TrainArgs {
     /// Run directory (default: runs/ENV-sSEED).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Starting hyper-parameters: the paper (App. J, with per-env settings chosen by measurement), App. J read literally, or the authors' code.
-    #[arg(long, value_enum, default_value_t = Preset::Paper)]
-    preset: Preset,
+    /// Starting hyper-parameters: the paper (App. J, with per-env settings
+    /// chosen by measurement), App. J read literally, or the authors' code.
+    #[arg(long, value_enum, default_value_t = PresetArg::Paper)]
+    preset: PresetArg,
     /// TOML file overriding preset values (keys as in config.json).
     #[arg(long)]
     config: Option<PathBuf>,
@@ -141,7 +167,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         }
         None => {
             let cfg = resolve_config(
-                args.preset,
+                args.preset.into(),
                 &args.env,
                 args.config.as_deref(),
                 &args.overrides,
@@ -204,8 +230,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         std::fs::write(out.join("model_initial.d3po"), trainer.export()?)?;
         if !args.quiet {
             eprintln!(
-                "initial policy: HV {:.6}, EU {:.6}",
-                initial.metrics.hv.value, initial.metrics.eu
+                "initial policy: HV {}, EU {}",
+                Num(initial.metrics.hv.value),
+                Num(initial.metrics.eu)
             );
         }
     }
@@ -250,7 +277,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             let ret = line
                 .episode_return
                 .as_ref()
-                .map_or("-".into(), |r| format!("{r:.3?}"));
+                .map_or("-".into(), |r| human::list(r, 3));
             eprintln!(
                 "{:>6.1}% {:>10} steps {:>9.0} steps/s  return {ret}  kl {:.4} clip {:.2} cancel {:.2} conflict {:.2} std {:.3}{}",
                 100.0 * trainer.steps as f64 / args.steps as f64,
@@ -262,7 +289,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                 line.stats.gradient_conflict,
                 line.stats.mean_std,
                 line.eval_hv
-                    .map_or(String::new(), |hv| format!("  eval HV {hv:.4}")),
+                    .map_or(String::new(), |hv| format!("  eval HV {:.4}", Num(hv))),
             );
         }
     }
@@ -280,20 +307,20 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let (rollout_s, update_s) = trainer.split_seconds();
     let done_here = trainer.steps_this_run();
     eprintln!(
-        "done: {} steps in {:.1} s ({:.0} steps/s; rollout {:.1} s, update {:.1} s). final HV {:.6} ({}), EU {:.6}, SP {:.6}, {} front points → {}",
+        "done: {} steps in {:.1} s ({:.0} steps/s; rollout {:.1} s, update {:.1} s). final HV {} ({}), EU {}, SP {}, {} front points → {}",
         trainer.steps,
         seconds,
         done_here as f64 / seconds,
         rollout_s,
         update_s,
-        m.hv.value,
+        Num(m.hv.value),
         if m.hv.is_exact() {
             "exact"
         } else {
             "Monte-Carlo"
         },
-        m.eu,
-        m.sparsity_morl_baselines,
+        Num(m.eu),
+        Num(m.sparsity_morl_baselines),
         m.cardinality,
         out.display()
     );

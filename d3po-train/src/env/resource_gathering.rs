@@ -23,9 +23,9 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::checks::{check_len, discrete_index};
-use super::pareto::non_dominated;
 use super::seeding;
 use super::{Action, ActionSpace, BoxSpace, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo};
+use crate::dominance::non_dominated_points;
 
 const ID: &str = "resource-gathering-v0";
 const SIZE: usize = 5;
@@ -82,7 +82,7 @@ pub fn pareto_front(gamma: f64) -> Vec<[f64; 3]> {
         // Gold through E1 once (step 7): 10 steps.
         [-(p_die * g(7)), p_live * g(10), 0.0],
     ];
-    non_dominated(&candidates)
+    non_dominated_points(&candidates)
 }
 
 /// The resource gathering environment.

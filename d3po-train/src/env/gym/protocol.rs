@@ -241,7 +241,6 @@ mod tests {
             reward_low: vec![-2.0; d],
             reward_high: vec![1.0; d],
             max_episode_steps: Some(50),
-            clips_actions: true,
             versions: Default::default(),
         }
     }
