@@ -256,8 +256,13 @@ mod tests {
         );
         assert!((shared.d_ratio[1] + expect).abs() < 1e-12);
         let per = late_stage_weighting(&ratio, &adv, &omega, 2, 0.2, AdvScale::PerObjective);
-        let unit = 1.0 / (2.0f64.sqrt() + 1e-8);
-        assert!((per.d_ratio[0] - 0.5 * 2.0 * unit / 2.0).abs() < 1e-12);
+        // (The 1e-8 in each std differs in relative size between the columns.)
+        let unit = 1.0 / 2.0f64.sqrt();
+        assert!(
+            (per.d_ratio[0] - 0.5 * unit).abs() < 1e-8,
+            "{:?}",
+            per.d_ratio
+        );
     }
 
     #[test]
