@@ -263,3 +263,35 @@ fn rollout_and_describe_errors_are_clear() {
     ]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// Sizes are bounded before anything is allocated (issue 17: 10⁸ envs
+/// aborted on allocation failure).
+#[test]
+fn bench_sizes_are_bounded() {
+    let huge = d3po(&["env", "bench", "building-9d", "--envs", "100000000"]);
+    assert_clean_failure(&huge, "--envs 100000000 is outside 1..=4096");
+    assert_clean_failure(
+        &d3po(&["env", "bench", "building-9d", "--envs", "0"]),
+        "--envs 0",
+    );
+    assert_clean_failure(
+        &d3po(&["env", "bench", "deep-sea-treasure-v0", "--steps", "0"]),
+        "--steps 0",
+    );
+}
+
+#[test]
+fn eval_sizes_are_bounded() {
+    let model = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../d3po-infer/tests/data/example.d3po"
+    );
+    assert_clean_failure(
+        &d3po(&["eval", "--model", model, "--prefs", "100000"]),
+        "--prefs 100000 is outside 1..=10000",
+    );
+    assert_clean_failure(
+        &d3po(&["eval", "--model", model, "--episodes", "0"]),
+        "--episodes 0",
+    );
+}

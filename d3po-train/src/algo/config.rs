@@ -234,11 +234,39 @@ impl Config {
         self.batch_size() / self.minibatches.max(1)
     }
 
-    /// Rejects values the learner cannot use, naming the field.
+    /// Rejects values the learner cannot use, naming the field and, for a
+    /// size, its limit ([`limits`]). Every size a user sets is bounded, so a
+    /// typo such as `num_envs=1000000000` is an error before anything is
+    /// allocated; the memory the sizes imply together is checked by
+    /// [`check_memory`](Self::check_memory) once the env's dimensions are known.
     pub fn validate(&self) -> anyhow::Result<()> {
-        ensure!(self.num_envs >= 1, "num_envs must be at least 1");
-        ensure!(self.rollout_steps >= 1, "rollout_steps must be at least 1");
-        ensure!(self.epochs >= 1, "epochs must be at least 1");
+        use limits::*;
+        let sizes = [
+            ("num_envs", self.num_envs, MAX_NUM_ENVS),
+            ("rollout_steps", self.rollout_steps, MAX_ROLLOUT_STEPS),
+            ("epochs", self.epochs, MAX_EPOCHS),
+            ("eval_prefs", self.eval_prefs, MAX_EVAL_PREFS),
+            ("eval_episodes", self.eval_episodes, MAX_EVAL_EPISODES),
+        ];
+        for (name, v, max) in sizes {
+            ensure!(
+                (1..=max).contains(&v),
+                "{name} = {v} is outside 1..={max} (the limit of {name})"
+            );
+        }
+        ensure!(
+            self.batch_size() <= MAX_BATCH,
+            "the batch num_envs × rollout_steps = {} × {} = {} is above the limit of {MAX_BATCH} samples",
+            self.num_envs,
+            self.rollout_steps,
+            self.batch_size()
+        );
+        ensure!(
+            self.eval_every <= crate::algo::checkpoint::MAX_STEPS,
+            "eval_every = {} is above the limit of {} steps",
+            self.eval_every,
+            crate::algo::checkpoint::MAX_STEPS
+        );
         ensure!(
             self.minibatches >= 1 && self.minibatches <= self.batch_size(),
             "minibatches ({}) must be in 1..=batch size ({})",
@@ -296,12 +324,65 @@ impl Config {
                 d3po_infer::limits::MAX_HIDDEN_WIDTH
             );
         }
+        Ok(())
+    }
+
+    /// Estimated bytes of the rollout and update buffers for an env with
+    /// `obs_dim` observations, `objectives` objectives and actions of
+    /// `action_width` numbers per step: per sample, the rollout's f32 rows
+    /// (inputs, action, log-prob, ω, rewards, values, targets, advantages,
+    /// returns), the update's copies of advantages and returns, a minibatch
+    /// (at most the whole batch) with both diversity branches' inputs, and
+    /// the networks' activations on it.
+    pub fn estimated_bytes(&self, obs_dim: usize, objectives: usize, action_width: usize) -> u128 {
+        let (input, d) = (obs_dim as u128 + objectives as u128, objectives as u128);
+        let hidden: u128 = self.hidden.iter().map(|&w| w as u128).sum();
+        let rollout = input + action_width as u128 + 1 + 7 * d;
+        let update = 2 * d + (input + action_width as u128 + 1 + 3 * d) + 2 * input + 3 * hidden;
+        self.batch_size() as u128 * (rollout + update) * 4
+    }
+
+    /// Refuses a config whose [`estimated_bytes`](Self::estimated_bytes)
+    /// exceed [`limits::MAX_TRAINING_BYTES`].
+    pub fn check_memory(
+        &self,
+        obs_dim: usize,
+        objectives: usize,
+        action_width: usize,
+    ) -> anyhow::Result<()> {
+        let bytes = self.estimated_bytes(obs_dim, objectives, action_width);
         ensure!(
-            self.eval_prefs >= 1 && self.eval_episodes >= 1,
-            "eval_prefs and eval_episodes must be at least 1"
+            bytes <= limits::MAX_TRAINING_BYTES as u128,
+            "num_envs × rollout_steps = {} samples of {obs_dim} observations, {objectives} \
+             objectives and {action_width} action values need ≈ {:.1} GiB of rollout and \
+             update buffers, above the limit of {} GiB; lower num_envs or rollout_steps",
+            self.batch_size(),
+            bytes as f64 / (1u64 << 30) as f64,
+            limits::MAX_TRAINING_BYTES >> 30
         );
         Ok(())
     }
+}
+
+/// Bounds on the sizes a user sets. Far above any run in the paper or the
+/// presets (4 envs, 2048 steps per env, 32 minibatches, 10 epochs, 100
+/// preferences), and low enough that a typo is an error, not an allocation
+/// failure or hours of work.
+pub mod limits {
+    /// Parallel envs (the presets use 4).
+    pub const MAX_NUM_ENVS: usize = 4096;
+    /// Steps per env per rollout (the presets use 128 or 2048).
+    pub const MAX_ROLLOUT_STEPS: usize = 1 << 20;
+    /// Samples per rollout, num_envs × rollout_steps (the presets: ≤ 8192).
+    pub const MAX_BATCH: usize = 1 << 22;
+    /// Passes over each rollout (the presets use 10).
+    pub const MAX_EPOCHS: usize = 1000;
+    /// Preferences per evaluation (the protocols use 100 and 1024).
+    pub const MAX_EVAL_PREFS: usize = 10_000;
+    /// Episodes per preference per evaluation (the protocols use 1 and 5).
+    pub const MAX_EVAL_EPISODES: usize = 1000;
+    /// Estimated memory of the rollout and update buffers: 4 GiB.
+    pub const MAX_TRAINING_BYTES: u64 = 4 << 30;
 }
 
 #[cfg(test)]
@@ -374,6 +455,73 @@ mod tests {
             Config::for_env(Preset::Paper, "mo-hopper-2obj-v5").log_std_init,
             0.0
         );
+    }
+
+    /// Every size is bounded on both sides, and the error names the field
+    /// and the limit (issue 17: `num_envs=1000000000` aborted).
+    #[test]
+    fn sizes_are_bounded_and_the_error_names_the_limit() {
+        use super::limits::*;
+        type Edit = fn(&mut Config, usize);
+        let cases: [(&str, usize, Edit); 5] = [
+            ("num_envs", MAX_NUM_ENVS, |c, v| c.num_envs = v),
+            ("rollout_steps", MAX_ROLLOUT_STEPS, |c, v| {
+                c.rollout_steps = v
+            }),
+            ("epochs", MAX_EPOCHS, |c, v| c.epochs = v),
+            ("eval_prefs", MAX_EVAL_PREFS, |c, v| c.eval_prefs = v),
+            ("eval_episodes", MAX_EVAL_EPISODES, |c, v| {
+                c.eval_episodes = v
+            }),
+        ];
+        for (name, max, edit) in cases {
+            for bad in [0, max + 1, 1_000_000_000] {
+                let mut c = Config::preset(Preset::Paper);
+                c.num_envs = 1; // so that the batch limit is not what trips
+                c.rollout_steps = 1;
+                c.minibatches = 1;
+                edit(&mut c, bad);
+                let err = c.validate().unwrap_err().to_string();
+                assert!(
+                    err.contains(name) && err.contains(&max.to_string()),
+                    "{name} = {bad}: {err}"
+                );
+            }
+            let mut c = Config::preset(Preset::Paper);
+            (c.num_envs, c.rollout_steps, c.minibatches) = (1, 1, 1);
+            edit(&mut c, max);
+            c.validate().unwrap();
+        }
+        // Each factor within its limit, the product above the batch limit.
+        let mut c = Config::preset(Preset::Paper);
+        (c.num_envs, c.rollout_steps) = (MAX_NUM_ENVS, MAX_ROLLOUT_STEPS);
+        let err = c.validate().unwrap_err().to_string();
+        assert!(err.contains(&MAX_BATCH.to_string()), "{err}");
+        for hidden in [vec![], vec![64; 5], vec![0], vec![257]] {
+            let mut c = Config::preset(Preset::Paper);
+            c.hidden = hidden.clone();
+            assert!(c.validate().is_err(), "hidden = {hidden:?} accepted");
+        }
+    }
+
+    /// The memory estimate refuses building-9d (29 observations, 9
+    /// objectives, 23 actions) at the largest batch, 2²² samples of more
+    /// than 1 KiB each (its rollout rows alone are 125 f32), and accepts the
+    /// authors' preset there.
+    #[test]
+    fn the_memory_estimate_refuses_huge_batches_before_allocating() {
+        let mut c = Config::preset(Preset::Paper);
+        (c.num_envs, c.rollout_steps) = (4096, 1024);
+        c.validate().unwrap();
+        assert!(c.estimated_bytes(29, 9, 23) >= (1u128 << 22) * 125 * 4);
+        let err = c.check_memory(29, 9, 23).unwrap_err().to_string();
+        assert!(
+            err.contains("GiB") && err.contains("limit of 4 GiB"),
+            "{err}"
+        );
+        Config::preset(Preset::Authors)
+            .check_memory(29, 9, 23)
+            .unwrap();
     }
 
     #[test]

@@ -12,6 +12,7 @@
 //! * [`update`] — the update, top to bottom.
 //! * [`export`] — the actor as a d3po-infer model file.
 //! * [`trainer`] — rollouts, updates, evaluation, export: a whole run.
+//! * [`checkpoint`] — the saved state of a run, and its validation on resume.
 //!
 //! # Deviations from the paper
 //!
@@ -33,6 +34,7 @@
 
 pub mod agent;
 pub mod buffer;
+pub mod checkpoint;
 pub mod config;
 pub mod diagnostics;
 pub mod diversity;

@@ -1,6 +1,7 @@
 //! Running statistics for observation and per-objective reward normalisation.
 
 use super::config::{NormScope, RewardNorm};
+use anyhow::{bail, ensure};
 
 const EPS: f64 = 1e-8;
 
@@ -20,6 +21,30 @@ impl RunningMeanStd {
             var: vec![1.0; dim],
             count: 1e-4,
         }
+    }
+
+    /// Checks deserialised statistics of `dim` coordinates: lengths, finite
+    /// values, variances ≥ 0 and a positive count. The error names the field.
+    pub fn check(&self, dim: usize) -> anyhow::Result<()> {
+        for (name, xs) in [("mean", &self.mean), ("var", &self.var)] {
+            ensure!(
+                xs.len() == dim,
+                "{name} has {} entries, expected {dim}",
+                xs.len()
+            );
+            if let Some(i) = xs.iter().position(|x| !x.is_finite()) {
+                bail!("{name}[{i}] = {} is not finite", xs[i]);
+            }
+        }
+        if let Some(i) = self.var.iter().position(|&v| v < 0.0) {
+            bail!("var[{i}] = {} is negative", self.var[i]);
+        }
+        ensure!(
+            self.count.is_finite() && self.count > 0.0,
+            "count = {} must be positive and finite",
+            self.count
+        );
+        Ok(())
     }
 
     /// Adds `rows` samples (row-major `[rows × dim]`).
@@ -129,6 +154,49 @@ impl RewardNormalizer {
 }
 
 impl RewardNormalizer {
+    /// Checks a deserialised normaliser against `fresh`, the one the run's
+    /// config builds: the same mode, scope, γ, clip and dimension, statistics
+    /// of that dimension, and one finite return per env and objective. The
+    /// error names the field.
+    pub fn check_like(&self, fresh: &RewardNormalizer) -> anyhow::Result<()> {
+        ensure!(
+            (self.mode, self.scope) == (fresh.mode, fresh.scope),
+            "mode/scope {:?}/{:?} differ from the config's {:?}/{:?}",
+            self.mode,
+            self.scope,
+            fresh.mode,
+            fresh.scope
+        );
+        for (name, got, want) in [
+            ("gamma", self.gamma, fresh.gamma),
+            ("clip", self.clip, fresh.clip),
+        ] {
+            ensure!(
+                got == want,
+                "{name} = {got} differs from the config's {want}"
+            );
+        }
+        ensure!(
+            self.dim == fresh.dim,
+            "dim = {} differs from the env's {} objectives",
+            self.dim,
+            fresh.dim
+        );
+        self.stats
+            .check(self.dim)
+            .map_err(|e| anyhow::anyhow!("stats.{e}"))?;
+        ensure!(
+            self.returns.len() == fresh.returns.len(),
+            "returns has {} entries, expected {} (num_envs × objectives)",
+            self.returns.len(),
+            fresh.returns.len()
+        );
+        if let Some(i) = self.returns.iter().position(|x| !x.is_finite()) {
+            bail!("returns[{i}] = {} is not finite", self.returns[i]);
+        }
+        Ok(())
+    }
+
     /// With a shared scope, the mean of the objectives' running variances.
     fn shared_var(&self) -> Option<f64> {
         (self.scope == NormScope::Shared)

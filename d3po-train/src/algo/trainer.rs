@@ -8,6 +8,7 @@
 
 use super::agent::{Actor, Critic, Head};
 use super::buffer::Rollout;
+pub use super::checkpoint::{BestEval, CHECKPOINT_FORMAT, Checkpoint};
 use super::config::{ActionSquash, Config};
 use super::export;
 use super::normalize::{RewardNormalizer, RunningMeanStd};
@@ -59,16 +60,19 @@ pub struct Trainer {
     pub learner: Learner,
     pub obs_rms: RunningMeanStd,
     venv: VectorEnv,
-    rewards: RewardNormalizer,
+    pub(super) rewards: RewardNormalizer,
     rng: ChaCha8Rng,
     /// Current ω, one row per env.
-    omega: Rows,
+    pub(super) omega: Rows,
     roll: Rollout,
     actor_cache: MlpCache,
     critic_cache: MlpCache,
     pub steps: u64,
     pub updates: u64,
     pub episodes: u64,
+    /// The best evaluation so far, kept by the caller that evaluates (the
+    /// CLI) and saved in the checkpoint.
+    pub best: Option<BestEval>,
     started: Instant,
     /// Steps already done when this process started (non-zero after a resume).
     start_steps: u64,
@@ -89,6 +93,11 @@ impl Trainer {
         };
         let mut rng = ChaCha8Rng::seed_from_u64(run.seed);
         let input = obs_dim + d;
+        let action_width = match head {
+            Head::Gaussian { dim } => dim,
+            Head::Categorical { .. } => 1,
+        };
+        cfg.check_memory(obs_dim, d, action_width)?;
         let actor = Actor::new(input, &cfg.hidden, head, cfg.log_std_init as f32, &mut rng)?;
         let critic = Critic::new(input, &cfg.hidden, d, &mut rng)?;
         let roll = Rollout::new(
@@ -127,6 +136,7 @@ impl Trainer {
             steps: 0,
             updates: 0,
             episodes: 0,
+            best: None,
             started: Instant::now(),
             start_steps: 0,
             rollout_seconds: 0.0,
@@ -438,31 +448,6 @@ impl Trainer {
     }
 }
 
-/// Everything needed to continue a run: networks, optimiser moments,
-/// normalisers, the random stream and each env's ω. Environments are not
-/// saved: a resumed run resets them (seed `seed + updates · 1000`) and so
-/// continues reproducibly, but not step-identical to an uninterrupted run.
-#[derive(Clone, serde::Serialize, serde::Deserialize)]
-pub struct Checkpoint {
-    pub format: u32,
-    pub config: Config,
-    pub env_id: String,
-    /// The `KEY=VALUE` env options of the run.
-    pub env_options: Vec<String>,
-    pub seed: u64,
-    pub steps: u64,
-    pub updates: u64,
-    pub episodes: u64,
-    pub learner: Learner,
-    pub obs_rms: RunningMeanStd,
-    pub rewards: RewardNormalizer,
-    pub rng: ChaCha8Rng,
-    pub omega: Vec<f32>,
-}
-
-/// Version of [`Checkpoint`]'s layout.
-pub const CHECKPOINT_FORMAT: u32 = 1;
-
 impl Trainer {
     /// The state to save; `env_options` are the run's option strings.
     pub fn checkpoint(&self, env_options: &[String]) -> Checkpoint {
@@ -480,11 +465,15 @@ impl Trainer {
             rewards: self.rewards.clone(),
             rng: self.rng.clone(),
             omega: self.omega.as_slice().to_vec(),
+            best: self.best.clone(),
         }
     }
 
-    /// A trainer continuing `ckpt`; checks that the env still has the
-    /// dimensions the networks were built for.
+    /// A trainer continuing `ckpt`. Its config is validated (bounds
+    /// included) before anything is allocated, and every saved array is
+    /// checked against a trainer freshly built from that config and env
+    /// ([`Checkpoint::check_against`]): a damaged checkpoint is an error
+    /// naming the field.
     pub fn resume(ckpt: Checkpoint) -> anyhow::Result<Self> {
         ensure!(
             ckpt.format == CHECKPOINT_FORMAT,
@@ -498,19 +487,13 @@ impl Trainer {
             total_steps: 0,
             seed: ckpt.seed,
         };
-        let mut t = Trainer::new(ckpt.config.clone(), run)?;
-        let (od, d) = (t.spec.obs_dim(), t.spec.reward_dim());
-        ensure!(
-            ckpt.learner.actor.mlp.input_dim() == od + d
-                && ckpt.learner.critic.mlp.output_dim() == d
-                && ckpt.learner.actor.head == t.learner.actor.head
-                && ckpt.obs_rms.mean.len() == od
-                && ckpt.omega.len() == t.omega.as_slice().len(),
-            "checkpoint does not fit {}: its networks take {} inputs for {} objectives, the env has {od} observations and {d} objectives",
-            ckpt.env_id,
-            ckpt.learner.actor.mlp.input_dim(),
-            ckpt.learner.critic.mlp.output_dim()
-        );
+        // The config and the counters first: cheap, and they bound what
+        // building the fresh trainer allocates.
+        ckpt.config.validate().context("checkpoint config")?;
+        ckpt.check_counters()?;
+        let mut t = Trainer::new(ckpt.config.clone(), run).context("checkpoint config")?;
+        ckpt.check_against(&t)?;
+        let d = t.spec.reward_dim();
         t.learner = ckpt.learner;
         t.obs_rms = ckpt.obs_rms;
         t.rewards = ckpt.rewards;
@@ -520,6 +503,7 @@ impl Trainer {
         t.start_steps = ckpt.steps;
         t.updates = ckpt.updates;
         t.episodes = ckpt.episodes;
+        t.best = ckpt.best;
         t.venv.reset(Some(
             ckpt.seed.wrapping_add(ckpt.updates.wrapping_mul(1000)),
         ))?;

@@ -145,6 +145,20 @@ impl Learner {
         }
     }
 
+    /// The three optimisers with their field names and the parameter count
+    /// each must cover, for checking a deserialised learner.
+    pub fn optimisers(&self) -> [(&'static str, &Adam, usize); 3] {
+        [
+            ("actor_opt", &self.actor_opt, self.actor.mlp.params().len()),
+            ("log_std_opt", &self.log_std_opt, self.actor.log_std.len()),
+            (
+                "critic_opt",
+                &self.critic_opt,
+                self.critic.mlp.params().len(),
+            ),
+        ]
+    }
+
     /// The actor's current learning rate (all three optimisers share it).
     pub fn lr(&self) -> f64 {
         self.actor_opt.lr as f64

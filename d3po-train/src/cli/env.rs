@@ -339,8 +339,16 @@ fn rollout(args: &RolloutArgs) -> anyhow::Result<()> {
 }
 
 fn bench(args: &BenchArgs) -> anyhow::Result<()> {
-    if args.envs == 0 || args.steps == 0 {
-        bail!("--envs and --steps must be at least 1");
+    use d3po_train::algo::config::limits::MAX_NUM_ENVS;
+    const MAX_BENCH_STEPS: usize = 1 << 40;
+    if !(1..=MAX_NUM_ENVS).contains(&args.envs) {
+        bail!(
+            "--envs {} is outside 1..={MAX_NUM_ENVS} (the limit of the trainer's num_envs)",
+            args.envs
+        );
+    }
+    if !(1..=MAX_BENCH_STEPS).contains(&args.steps) {
+        bail!("--steps {} is outside 1..={MAX_BENCH_STEPS}", args.steps);
     }
     let options = parse_options(&args.options)?;
     let mut venv = VectorEnv::make(&args.id, &options, args.envs, 1.0)?;

@@ -58,6 +58,18 @@ pub struct EvalArgs {
 
 /// Runs `eval`.
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
+    use d3po_train::algo::config::limits::{MAX_EVAL_EPISODES, MAX_EVAL_PREFS};
+    for (flag, value, max) in [
+        ("--prefs", args.prefs, MAX_EVAL_PREFS),
+        ("--episodes", args.episodes, MAX_EVAL_EPISODES),
+    ] {
+        if let Some(v) = value {
+            ensure!(
+                (1..=max).contains(&v),
+                "{flag} {v} is outside 1..={max} (the limit of {flag})"
+            );
+        }
+    }
     let options = EnvOptions::parse(&args.options)?;
     let checked = CheckedModel::load(&args.model, args.env.as_deref(), &options)?;
     let (id, spec) = (checked.env_id.clone(), checked.spec.clone());

@@ -24,12 +24,9 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     } else {
         args.checkpoint.clone()
     };
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
-    let ckpt: Checkpoint =
-        serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))?;
+    let ckpt = Checkpoint::read(&path)?;
     let (env, steps) = (ckpt.env_id.clone(), ckpt.steps);
-    // Rebuilding the trainer checks the checkpoint against the env's spaces.
+    // Rebuilding the trainer checks the checkpoint against its config and the env.
     let trainer = Trainer::resume(ckpt)?;
     let bytes = trainer.export()?;
     std::fs::write(&args.out, &bytes).with_context(|| format!("writing {}", args.out.display()))?;

@@ -52,6 +52,28 @@ impl Mlp {
         })
     }
 
+    /// Checks a deserialised network against the layer sizes it must have:
+    /// the sizes themselves, the parameter count they imply, and finite
+    /// parameters. Call it before anything else on an `Mlp` read from a file
+    /// (the accessors below assume at least two sizes). The error names the field.
+    pub fn check(&self, sizes: &[usize]) -> anyhow::Result<()> {
+        ensure!(
+            self.sizes == sizes,
+            "sizes {:?} differ from the {sizes:?} the config and env give",
+            self.sizes
+        );
+        let count: usize = sizes.windows(2).map(|w| w[0] * w[1] + w[1]).sum();
+        ensure!(
+            self.params.len() == count,
+            "params has {} entries, sizes {sizes:?} need {count}",
+            self.params.len()
+        );
+        if let Some(i) = self.params.iter().position(|p| !p.is_finite()) {
+            bail!("params[{i}] = {} is not finite", self.params[i]);
+        }
+        Ok(())
+    }
+
     pub fn sizes(&self) -> &[usize] {
         &self.sizes
     }

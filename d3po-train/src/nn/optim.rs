@@ -38,6 +38,41 @@ impl Adam {
         self.t
     }
 
+    /// Checks a deserialised optimiser for `len` parameters: both moments of
+    /// that length and finite (v ≥ 0), a non-negative step count, finite
+    /// hyper-parameters with β in [0, 1) and ε > 0 — what [`step`](Self::step)
+    /// assumes. The error names the field.
+    pub fn check(&self, len: usize) -> anyhow::Result<()> {
+        for (name, moment) in [("m", &self.m), ("v", &self.v)] {
+            anyhow::ensure!(
+                moment.len() == len,
+                "{name} has {} entries, the parameters {len}",
+                moment.len()
+            );
+            if let Some(i) = moment.iter().position(|x| !x.is_finite()) {
+                anyhow::bail!("{name}[{i}] = {} is not finite", moment[i]);
+            }
+        }
+        if let Some(i) = self.v.iter().position(|&x| x < 0.0) {
+            anyhow::bail!("v[{i}] = {} is negative (a second moment)", self.v[i]);
+        }
+        anyhow::ensure!(self.t >= 0, "t = {} is negative (a step count)", self.t);
+        anyhow::ensure!(
+            self.lr.is_finite() && self.lr >= 0.0,
+            "lr = {} must be finite and ≥ 0",
+            self.lr
+        );
+        for (name, b) in [("beta1", self.beta1), ("beta2", self.beta2)] {
+            anyhow::ensure!((0.0..1.0).contains(&b), "{name} = {b} is outside [0, 1)");
+        }
+        anyhow::ensure!(
+            self.eps.is_finite() && self.eps > 0.0,
+            "eps = {} must be positive and finite",
+            self.eps
+        );
+        Ok(())
+    }
+
     /// One descent step: `params -= lr · m̂ / (√v̂ + eps)`, in one pass over
     /// the parameters and both moments (bias corrections precomputed).
     pub fn step(&mut self, params: &mut [f32], grads: &[f32]) {

@@ -29,12 +29,24 @@ pub struct BridgeOptions {
     pub kwargs: serde_json::Map<String, serde_json::Value>,
 }
 
+/// Most Python worker processes one vector env may start (one per core is
+/// the default).
+pub const MAX_BRIDGE_WORKERS: usize = 256;
+
 impl BridgeOptions {
     /// Splits `options` for env `id`.
     pub fn from_options(id: &str, mut options: EnvOptions) -> Result<Self, EnvError> {
         let workers = options.take(id, "bridge_workers", |v| {
             v.parse::<usize>().ok().filter(|&n| n > 0)
         })?;
+        if let Some(n) = workers.filter(|&n| n > MAX_BRIDGE_WORKERS) {
+            return Err(EnvError::BadOption {
+                env: id.to_string(),
+                message: format!(
+                    "bridge_workers={n} is above the limit of {MAX_BRIDGE_WORKERS} worker processes"
+                ),
+            });
+        }
         let secs = |v: &str| v.parse::<f64>().ok().filter(|x| x.is_finite() && *x > 0.0);
         let timeout = options.take(id, "bridge_timeout", secs)?.unwrap_or(10.0);
         let start = options
@@ -373,6 +385,12 @@ mod tests {
         assert_eq!(b.kwargs["flag"], serde_json::json!(true));
         assert!(
             BridgeOptions::from_options("x", EnvOptions::new().with("bridge_workers", 0)).is_err()
+        );
+        let too_many =
+            BridgeOptions::from_options("x", EnvOptions::new().with("bridge_workers", 257));
+        assert!(
+            too_many.is_err_and(|e| e.to_string().contains("limit of 256")),
+            "257 workers accepted"
         );
         assert!(
             BridgeOptions::from_options("x", EnvOptions::new().with("bridge_timeout", -1)).is_err()

@@ -1,0 +1,437 @@
+//! A damaged `checkpoint.json` is an error naming the field, never a panic or
+//! an abort (issue 17, part 2): each corruption the issue found panicking,
+//! then a few thousand seeded random mutations of a valid checkpoint.
+//!
+//! The checkpoint is a real one: a tiny deep-sea-treasure run after two
+//! updates. Every case goes through what `train --resume` and `export` do —
+//! parse, [`Trainer::resume`] — and, when that accepts the file, one more
+//! update and an export, where the unchecked shapes used to panic.
+
+use d3po_train::algo::trainer::{BestEval, Checkpoint, RunSpec, Trainer};
+use d3po_train::algo::{Config, Preset};
+use d3po_train::env::EnvOptions;
+use d3po_train::eval::policy_eval::Protocol;
+use serde_json::{Value, json};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// A checkpoint after two updates of 2 envs × 16 steps, 8-wide networks
+/// (deep-sea-treasure: a categorical actor, so no log-std).
+fn valid_checkpoint() -> Value {
+    serde_json::to_value(trainer_after_two_updates(DST).checkpoint(&[])).unwrap()
+}
+
+/// The same on building-9d: a Gaussian actor with 23 log-stds.
+fn valid_gaussian_checkpoint() -> Value {
+    serde_json::to_value(trainer_after_two_updates("building-9d").checkpoint(&[])).unwrap()
+}
+
+const DST: &str = "deep-sea-treasure-v0";
+
+/// The same with a best evaluation (its model: the current actor).
+fn valid_checkpoint_with_best() -> Value {
+    let mut t = trainer_after_two_updates(DST);
+    t.best = Some(BestEval {
+        metric: "hv".into(),
+        protocol: Protocol::paper(7),
+        prefs: 2,
+        episodes: 1,
+        value: 12.5,
+        update: 1,
+        steps: 32,
+        model: t.export().unwrap(),
+    });
+    serde_json::to_value(t.checkpoint(&[])).unwrap()
+}
+
+fn trainer_after_two_updates(env: &str) -> Trainer {
+    let cfg = Config {
+        num_envs: 2,
+        rollout_steps: 16,
+        minibatches: 2,
+        epochs: 1,
+        hidden: vec![8],
+        ..Config::for_env(Preset::Paper, env)
+    };
+    let run = RunSpec {
+        env_id: env.into(),
+        env_options: EnvOptions::new(),
+        total_steps: 1 << 20,
+        seed: 5,
+    };
+    let mut t = Trainer::new(cfg, run).unwrap();
+    t.iterate().unwrap();
+    t.iterate().unwrap();
+    t
+}
+
+/// What happened to one (possibly corrupted) checkpoint.
+#[derive(Debug)]
+enum Outcome {
+    /// Refused, with this message.
+    Refused(String),
+    /// Accepted; one more update and an export ran (or erred) without a panic.
+    Accepted,
+}
+
+/// Parse, resume, and if accepted one update and an export; a panic is
+/// returned as `Err` with its message.
+fn try_resume(bytes: &[u8]) -> Result<Outcome, String> {
+    catch_unwind(AssertUnwindSafe(|| {
+        let ckpt: Checkpoint = match serde_json::from_slice(bytes) {
+            Ok(c) => c,
+            Err(e) => return Outcome::Refused(format!("parse: {e}")),
+        };
+        let mut t = match Trainer::resume(ckpt) {
+            Ok(t) => t,
+            Err(e) => return Outcome::Refused(format!("{e:#}")),
+        };
+        let _ = t.iterate();
+        let _ = t.export();
+        Outcome::Accepted
+    }))
+    .map_err(|p| {
+        p.downcast_ref::<String>()
+            .cloned()
+            .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+            .unwrap_or_default()
+    })
+}
+
+/// `edit` applied to a valid checkpoint must be refused with a message
+/// containing `needle`.
+fn refused(what: &str, needle: &str, edit: impl FnOnce(&mut Value)) {
+    refused_from(valid_checkpoint(), what, needle, edit)
+}
+
+/// [`refused`] from another valid checkpoint.
+fn refused_from(mut v: Value, what: &str, needle: &str, edit: impl FnOnce(&mut Value)) {
+    edit(&mut v);
+    let bytes = serde_json::to_vec(&v).unwrap();
+    match try_resume(&bytes) {
+        Ok(Outcome::Refused(msg)) => {
+            assert!(
+                msg.contains(needle),
+                "{what}: refused, but the message does not name `{needle}`: {msg}"
+            )
+        }
+        Ok(Outcome::Accepted) => panic!("{what}: accepted"),
+        Err(panic) => panic!("{what}: panicked: {panic}"),
+    }
+}
+
+fn array<'a>(v: &'a mut Value, pointer: &str) -> &'a mut Vec<Value> {
+    v.pointer_mut(pointer)
+        .and_then(Value::as_array_mut)
+        .unwrap_or_else(|| panic!("{pointer} is not an array in the checkpoint"))
+}
+
+#[test]
+fn the_valid_checkpoints_resume() {
+    for v in [
+        valid_checkpoint(),
+        valid_gaussian_checkpoint(),
+        valid_checkpoint_with_best(),
+    ] {
+        let bytes = serde_json::to_vec(&v).unwrap();
+        assert!(matches!(try_resume(&bytes), Ok(Outcome::Accepted)));
+    }
+}
+
+#[test]
+fn a_damaged_best_evaluation_is_refused() {
+    let edit = |f: fn(&mut Value)| {
+        let mut v = valid_checkpoint_with_best();
+        f(&mut v);
+        serde_json::to_vec(&v).unwrap()
+    };
+    for (what, bytes) in [
+        (
+            "model byte changed",
+            edit(|v| {
+                let b = v["best"]["model"][40].as_u64().unwrap();
+                v["best"]["model"][40] = json!((b + 1) % 256);
+            }),
+        ),
+        (
+            "model truncated",
+            edit(|v| array(v, "/best/model").truncate(100)),
+        ),
+        (
+            "later than the checkpoint",
+            edit(|v| v["best"]["update"] = json!(3)),
+        ),
+        (
+            "another metric",
+            edit(|v| v["best"]["metric"] = json!("eu")),
+        ),
+    ] {
+        match try_resume(&bytes) {
+            Ok(Outcome::Refused(msg)) => assert!(msg.contains("best."), "{what}: {msg}"),
+            other => panic!("{what}: {other:?}"),
+        }
+    }
+}
+
+// The corruptions of issue 17 that panicked or were accepted silently.
+
+#[test]
+fn a_log_std_entry_popped_is_refused() {
+    // Panicked in nn/gaussian.rs (index out of bounds) at the first update.
+    let v = valid_gaussian_checkpoint();
+    assert_eq!(
+        v["learner"]["actor"]["log_std"].as_array().map(Vec::len),
+        Some(23)
+    );
+    refused_from(v, "log_std popped", "learner.actor.log_std", |v| {
+        array(v, "/learner/actor/log_std").pop();
+    });
+}
+
+#[test]
+fn short_or_long_actor_params_are_refused() {
+    // Short: panicked in export/mod.rs; long: in nn/optim.rs (assertion).
+    refused("actor params short", "learner.actor.mlp", |v| {
+        array(v, "/learner/actor/mlp/params").pop();
+    });
+    refused("actor params long", "learner.actor.mlp", |v| {
+        array(v, "/learner/actor/mlp/params").push(json!(0.5));
+    });
+}
+
+#[test]
+fn a_width_of_65_or_empty_sizes_are_refused() {
+    // 65 panicked in export/mod.rs; empty sizes in nn/mlp.rs.
+    refused("width 65", "sizes", |v| {
+        array(v, "/learner/actor/mlp/sizes")[1] = json!(65);
+    });
+    refused("empty sizes", "sizes", |v| {
+        array(v, "/learner/actor/mlp/sizes").clear();
+    });
+    refused("empty critic sizes", "learner.critic.mlp", |v| {
+        array(v, "/learner/critic/mlp/sizes").clear();
+    });
+}
+
+#[test]
+fn a_short_critic_is_refused() {
+    // Panicked in nn/mlp.rs.
+    refused("critic params short", "learner.critic.mlp", |v| {
+        let p = array(v, "/learner/critic/mlp/params");
+        p.truncate(p.len() / 2);
+    });
+}
+
+#[test]
+fn short_optimiser_state_is_refused() {
+    // Panicked in nn/optim.rs (assertion).
+    for (opt, moment) in [
+        ("actor_opt", "m"),
+        ("critic_opt", "v"),
+        ("log_std_opt", "m"),
+    ] {
+        refused_from(
+            valid_gaussian_checkpoint(),
+            &format!("{opt}.{moment} short"),
+            &format!("learner.{opt}.{moment}"),
+            |v| {
+                array(v, &format!("/learner/{opt}/{moment}")).pop();
+            },
+        );
+    }
+}
+
+#[test]
+fn a_reward_normaliser_one_entry_short_is_refused() {
+    // Was accepted silently.
+    for field in ["stats/mean", "stats/var", "returns"] {
+        refused(&format!("rewards.{field} short"), "rewards.", |v| {
+            array(v, &format!("/rewards/{field}")).pop();
+        });
+    }
+    refused("obs_rms.var short", "obs_rms.var", |v| {
+        array(v, "/obs_rms/var").pop();
+    });
+}
+
+#[test]
+fn a_huge_num_envs_is_refused_before_allocating() {
+    // Aborted on allocation failure.
+    refused("num_envs 1e9", "num_envs", |v| {
+        v["config"]["num_envs"] = json!(1_000_000_000u64);
+    });
+    refused("rollout_steps 2^40", "rollout_steps", |v| {
+        v["config"]["rollout_steps"] = json!(1u64 << 40);
+    });
+}
+
+#[test]
+fn omega_and_counters_are_checked() {
+    refused("omega short", "omega", |v| {
+        array(v, "/omega").pop();
+    });
+    refused("omega off the simplex", "omega", |v| {
+        array(v, "/omega")[0] = json!(5.0);
+    });
+    refused("steps not whole rollouts", "steps", |v| {
+        v["steps"] = json!(65);
+    });
+    refused("steps at the u64 limit", "steps", |v| {
+        v["steps"] = json!(u64::MAX);
+    });
+}
+
+#[test]
+fn non_finite_numbers_are_refused() {
+    // 1e39 is beyond f32: it parses as +inf.
+    refused("actor param inf", "learner.actor.mlp", |v| {
+        array(v, "/learner/actor/mlp/params")[3] = json!(1e39);
+    });
+    refused("adam v negative", "learner.critic_opt.v", |v| {
+        array(v, "/learner/critic_opt/v")[0] = json!(-1.0);
+    });
+    refused("obs_rms count negative", "obs_rms.count", |v| {
+        v["obs_rms"]["count"] = json!(-3.0);
+    });
+}
+
+/// splitmix64: the test's own seeded stream.
+struct Stream(u64);
+
+impl Stream {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+/// JSON pointers of every array and every scalar outside an array.
+fn targets(v: &Value, at: String, arrays: &mut Vec<String>, scalars: &mut Vec<String>) {
+    match v {
+        Value::Array(items) => {
+            arrays.push(at.clone());
+            // Nested arrays (the RNG's seed) are targets too.
+            for (i, item) in items.iter().enumerate() {
+                if !item.is_number() {
+                    targets(item, format!("{at}/{i}"), arrays, scalars);
+                }
+            }
+        }
+        Value::Object(map) => {
+            for (k, item) in map {
+                targets(item, format!("{at}/{k}"), arrays, scalars);
+            }
+        }
+        _ => scalars.push(at),
+    }
+}
+
+/// A replacement number: small, boundary, huge, negative, fractional or another type.
+fn odd_value(s: &mut Stream, old: &Value) -> Value {
+    let old_num = old.as_f64().unwrap_or(1.0);
+    match s.below(10) {
+        0 => json!(0),
+        1 => json!(-1),
+        2 => json!(1_000_000_000u64),
+        3 => json!(u64::MAX),
+        4 => json!(1e39),
+        5 => json!(-old_num),
+        6 => json!(old_num * 2.0 + 1.0),
+        7 => json!(old_num + 0.5),
+        8 => Value::Null,
+        _ => json!("x"),
+    }
+}
+
+/// One random mutation of `v`, described.
+fn mutate(s: &mut Stream, v: &mut Value, arrays: &[String], scalars: &[String]) -> String {
+    if s.below(4) == 0 {
+        let p = &scalars[s.below(scalars.len())];
+        let old = v.pointer(p).cloned().unwrap_or(Value::Null);
+        let new = odd_value(s, &old);
+        let desc = format!("{p}: {old} → {new}");
+        if let Some(x) = v.pointer_mut(p) {
+            *x = new;
+        }
+        return desc;
+    }
+    let p = &arrays[s.below(arrays.len())];
+    let choice = s.below(5);
+    let r = s.next();
+    let Some(a) = v.pointer_mut(p).and_then(Value::as_array_mut) else {
+        return format!("{p}: gone");
+    };
+    if a.is_empty() {
+        a.push(json!(1));
+        return format!("{p}: one entry added to an empty array");
+    }
+    let i = (r % a.len() as u64) as usize;
+    match choice {
+        0 => {
+            a.remove(i);
+            format!("{p}[{i}] deleted")
+        }
+        1 => {
+            let x = a[i].clone();
+            a.insert(i, x);
+            format!("{p}[{i}] duplicated")
+        }
+        2 => {
+            a.truncate(i);
+            format!("{p} truncated to {i}")
+        }
+        3 => {
+            let old = a[i].clone();
+            a[i] = odd_value(s, &old);
+            format!("{p}[{i}]: {old} → {}", a[i])
+        }
+        _ => {
+            a.clear();
+            format!("{p} emptied")
+        }
+    }
+}
+
+/// 3000 seeded mutations (one, two or three at a time) and 300 truncations of
+/// the serialised text: each must resume or be refused, never panic. The
+/// counts of both outcomes are checked too, so a test that refused (or
+/// accepted) everything would not pass unnoticed.
+#[test]
+fn random_mutations_never_panic() {
+    let base = valid_checkpoint_with_best();
+    let (mut arrays, mut scalars) = (Vec::new(), Vec::new());
+    targets(&base, String::new(), &mut arrays, &mut scalars);
+    let mut s = Stream(17);
+    let (mut accepted, mut refused) = (0, 0);
+    for case in 0..3000 {
+        let mut v = base.clone();
+        let descs: Vec<String> = (0..1 + s.below(3))
+            .map(|_| mutate(&mut s, &mut v, &arrays, &scalars))
+            .collect();
+        let bytes = serde_json::to_vec(&v).unwrap();
+        match try_resume(&bytes) {
+            Ok(Outcome::Accepted) => accepted += 1,
+            Ok(Outcome::Refused(_)) => refused += 1,
+            Err(panic) => panic!("mutation {case} ({descs:?}) panicked: {panic}"),
+        }
+    }
+    let text = serde_json::to_vec(&base).unwrap();
+    for case in 0..300 {
+        let cut = s.below(text.len());
+        match try_resume(&text[..cut]) {
+            Ok(Outcome::Refused(_)) => refused += 1,
+            Ok(Outcome::Accepted) => panic!("truncation {case} at {cut} accepted"),
+            Err(panic) => panic!("truncation {case} at {cut} panicked: {panic}"),
+        }
+    }
+    assert!(
+        accepted > 100 && refused > 1000,
+        "accepted {accepted}, refused {refused}"
+    );
+}
