@@ -244,6 +244,19 @@ fn bad_hyper_parameters_are_named() {
         ("no_such_key=1", "no_such_key"),
         ("minibatches=100000", "minibatches"),
         ("scalarization=xyz", "scalarization"),
+        // Sizes: each bounded, the error names the limit (issue 17).
+        (
+            "num_envs=1000000000",
+            "num_envs = 1000000000 is outside 1..=4096",
+        ),
+        ("num_envs=0", "num_envs"),
+        ("rollout_steps=100000000", "rollout_steps"),
+        ("epochs=0", "epochs"),
+        ("eval_prefs=100000", "eval_prefs"),
+        ("eval_episodes=0", "eval_episodes"),
+        ("hidden=[]", "hidden"),
+        ("hidden=[8,8,8,8,8]", "hidden"),
+        ("hidden=[100000]", "hidden width 100000"),
     ] {
         let out = bin()
             .args([
@@ -265,6 +278,35 @@ fn bad_hyper_parameters_are_named() {
         assert!(err.contains(needle), "--set {set}: {err}");
         assert!(!err.contains("panicked"), "{err}");
     }
+    // Each size within its limit, their product's buffers above 4 GiB:
+    // refused before they are allocated.
+    let huge = bin()
+        .args(["train", "--env", "building-9d", "--steps", "10", "--quiet"])
+        .args([
+            "--set",
+            "num_envs=4096",
+            "--set",
+            "rollout_steps=1024",
+            "--out",
+        ])
+        .arg(tmp_dir("mem"))
+        .output()
+        .unwrap();
+    assert_eq!(huge.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&huge.stderr);
+    assert!(err.contains("limit of 4 GiB"), "{err}");
+    let too_long = bin()
+        .args([
+            "train",
+            "--env",
+            "deep-sea-treasure-v0",
+            "--steps",
+            "1000000000000000000",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(too_long.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&too_long.stderr).contains("--steps"));
     let unknown_env = bin()
         .args([
             "train", "--env", "nope-v0", "--steps", "10", "--quiet", "--out",

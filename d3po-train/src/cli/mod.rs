@@ -6,4 +6,5 @@ pub mod export;
 pub mod human;
 pub mod metrics;
 pub mod pref;
+pub mod run_dir;
 pub mod train;

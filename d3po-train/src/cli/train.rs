@@ -2,25 +2,38 @@
 //!
 //! Hyper-parameters: `--preset` gives the starting values, `--config FILE.toml`
 //! overrides any of them (same keys as `config.json`), and `--set KEY=VALUE`
-//! (repeatable) overrides again. Unknown keys and bad values are errors.
+//! (repeatable) overrides again. Unknown keys, bad values and sizes above
+//! their limits (`algo::config::limits`) are errors.
 //!
 //! The run directory gets `config.json` (resolved, with the seed and env),
-//! `metrics.jsonl` (one line per update), `model.d3po` (final), `best.d3po`
-//! (best evaluation HV), `eval.json`, `front.csv` and `front.svg` (final
-//! evaluation), `checkpoint.json` (at every evaluation and at the end; `--resume DIR`
-//! continues from it), and with `eval_every > 0` also `eval_initial.json` and
-//! `model_initial.d3po` (the untrained policy).
+//! `metrics.jsonl` (one line per update; the evaluated ones, the last
+//! included, carry `eval_hv`/`eval_eu`), `model.d3po` (final), `best.d3po`
+//! (the model of the strictly best evaluation HV so far, final evaluation
+//! included), `eval.json`, `front.csv` and `front.svg` (final evaluation),
+//! `checkpoint.json` (at the start, at every evaluation and at the end;
+//! `--resume DIR` continues from it), and with `eval_every > 0` also
+//! `eval_initial.json` and `model_initial.d3po` (the untrained policy).
+//!
+//! Resume is exact about these files: the checkpoint is the commit point
+//! and holds the best evaluation (value, metric, protocol, model). On
+//! `--resume` the log is cut back to the checkpoint's last update (the lines
+//! after it are of updates the resumed run redoes; a partial line is
+//! dropped), `best.d3po` is restored from the checkpoint, stale `*.tmp`
+//! files are removed, and afterwards `best.d3po` is replaced only by a
+//! strictly better evaluation. Every file is written through a temporary and
+//! a rename. Why this order and not marked lines: [`super::run_dir`].
 
-use anyhow::{Context, bail};
+use anyhow::{Context, bail, ensure};
 use clap::{Args, ValueEnum};
-use d3po_train::algo::trainer::{Checkpoint, RunSpec, Trainer};
+use d3po_train::algo::checkpoint::{BEST_METRIC, BestEval, Checkpoint, MAX_STEPS};
+use d3po_train::algo::trainer::{RunSpec, Trainer};
 use d3po_train::algo::{Config, Preset};
 use d3po_train::env::EnvOptions;
 use d3po_train::eval::policy_eval::{EvalReport, Protocol};
 use serde_json::Value;
 
 use super::human::{self, Num};
-use std::io::Write;
+use super::run_dir::{self, MetricsLog, write_atomic};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -137,13 +150,14 @@ pub fn resolve_config(
 
 /// Runs `train`.
 pub fn run(args: TrainArgs) -> anyhow::Result<()> {
+    ensure!(
+        args.steps <= MAX_STEPS,
+        "--steps {} is above the limit of {MAX_STEPS}",
+        args.steps
+    );
     let (mut trainer, out, env_options) = match &args.resume {
         Some(dir) => {
-            let path = dir.join("checkpoint.json");
-            let text = std::fs::read_to_string(&path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            let ckpt: Checkpoint = serde_json::from_str(&text)
-                .with_context(|| format!("parsing {}", path.display()))?;
+            let ckpt = Checkpoint::read(&dir.join("checkpoint.json"))?;
             if ckpt.env_id != args.env {
                 bail!(
                     "{} is a run on {}, not {}",
@@ -188,24 +202,52 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     };
     let cfg = trainer.cfg.clone();
     let seed = trainer.run.seed;
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let resolved = serde_json::json!({ "env": args.env, "options": env_options, "seed": seed, "steps": args.steps, "config": cfg });
-    std::fs::write(
-        out.join("config.json"),
-        serde_json::to_string_pretty(&resolved)?,
-    )?;
-    let log_file = std::fs::OpenOptions::new()
-        .create(true)
-        .append(args.resume.is_some())
-        .write(true)
-        .truncate(args.resume.is_none())
-        .open(out.join("metrics.jsonl"))?;
-    let mut log = std::io::BufWriter::new(log_file);
     let protocol = Protocol::paper(seed.wrapping_add(1_000_003));
-    let (mut best_hv, mut next_eval) = (
-        f64::NEG_INFINITY,
-        (trainer.steps / cfg.eval_every.max(1) + 1) * cfg.eval_every,
-    );
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let stale = run_dir::remove_stale_tmp(&out)?;
+    let resolved = serde_json::json!({ "env": args.env, "options": env_options, "seed": seed, "steps": args.steps, "config": cfg });
+    write_atomic(
+        &out.join("config.json"),
+        serde_json::to_string_pretty(&resolved)?.as_bytes(),
+    )?;
+    let log_path = out.join("metrics.jsonl");
+    let best_path = out.join("best.d3po");
+    if args.resume.is_some() {
+        // The checkpoint is the commit point: the log goes back to its last
+        // update and best.d3po to its best evaluation (see run_dir).
+        if let Some(best) = &trainer.best {
+            ensure!(
+                best.protocol == protocol
+                    && (best.prefs, best.episodes) == (cfg.eval_prefs, cfg.eval_episodes),
+                "the checkpoint's best evaluation used another protocol ({:?}, {} prefs × {} \
+                 episodes) than this build evaluates with ({protocol:?}, {} × {}): its value \
+                 cannot be compared",
+                best.protocol,
+                best.prefs,
+                best.episodes,
+                cfg.eval_prefs,
+                cfg.eval_episodes
+            );
+        }
+        let cut = run_dir::cut_log(&log_path, trainer.updates)?;
+        let restored = restore_best(&best_path, trainer.best.as_ref())?;
+        if !args.quiet && (cut.dropped_lines > 0 || cut.partial_bytes > 0 || stale > 0 || restored)
+        {
+            eprintln!(
+                "run directory brought back to the checkpoint: {} log lines after update {} \
+                 dropped ({} bytes of a partial line), {stale} stale .tmp files removed{}",
+                cut.dropped_lines,
+                trainer.updates,
+                cut.partial_bytes,
+                if restored { ", best.d3po restored" } else { "" }
+            );
+        }
+    } else {
+        // A new run owns the directory: no best from an earlier run survives.
+        restore_best(&best_path, None)?;
+    }
+    let mut log = MetricsLog::open(&log_path, args.resume.is_none())?;
+    let mut next_eval = (trainer.steps / cfg.eval_every.max(1) + 1) * cfg.eval_every;
     let mut last_print = Instant::now();
     if !args.quiet {
         eprintln!(
@@ -219,15 +261,23 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             out.display()
         );
     }
-    if cfg.eval_every > 0 && args.resume.is_none() {
+    // The state after the last good update: saved if an update fails (a
+    // worker crash, a NaN observation, a diverged loss), so the run can be
+    // resumed and a diverged state is never written. Saved at once too, so a
+    // run killed before its first evaluation can be resumed.
+    let mut last_good = trainer.checkpoint(&env_options);
+    if args.resume.is_none() {
+        save_checkpoint(&out, &last_good)?;
+    }
+    if cfg.eval_every > 0 && trainer.updates == 0 {
         // The untrained policy, the baseline the run should beat.
         let initial = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
-        std::fs::write(
-            out.join("eval_initial.json"),
-            serde_json::to_string_pretty(&initial)?,
+        write_atomic(
+            &out.join("eval_initial.json"),
+            serde_json::to_string_pretty(&initial)?.as_bytes(),
         )?;
         // Its model too, so it can be evaluated under any protocol later.
-        std::fs::write(out.join("model_initial.d3po"), trainer.export()?)?;
+        write_atomic(&out.join("model_initial.d3po"), &trainer.export()?)?;
         if !args.quiet {
             eprintln!(
                 "initial policy: HV {}, EU {}",
@@ -236,15 +286,13 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             );
         }
     }
-    // The state after the last good update: saved if an update fails (a
-    // worker crash, a NaN observation, a diverged loss), so the run can be
-    // resumed and a diverged state is never written.
-    let mut last_good = trainer.checkpoint(&env_options);
+    // The last update is always evaluated (the final report); its line in
+    // the log carries that evaluation like the periodic ones.
+    let mut final_report = None;
     while trainer.steps < args.steps {
         let mut line = match trainer.iterate() {
             Ok(line) => line,
             Err(e) => {
-                log.flush()?;
                 save_checkpoint(&out, &last_good)?;
                 return Err(e.context(format!(
                     "training stopped at step {}; {} holds the state after update {} (step {}): \
@@ -257,20 +305,41 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                 )));
             }
         };
-        last_good = trainer.checkpoint(&env_options);
-        if cfg.eval_every > 0 && trainer.steps >= next_eval && trainer.steps < args.steps {
-            next_eval += cfg.eval_every;
-            let report = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
-            line.eval_hv = Some(report.metrics.hv.value);
-            line.eval_eu = Some(report.metrics.eu);
-            if report.metrics.hv.value > best_hv {
-                best_hv = report.metrics.hv.value;
-                std::fs::write(out.join("best.d3po"), trainer.export()?)?;
+        let last = trainer.steps >= args.steps;
+        if last || (cfg.eval_every > 0 && trainer.steps >= next_eval) {
+            if !last {
+                next_eval += cfg.eval_every;
             }
-            save_checkpoint(&out, &trainer.checkpoint(&env_options))?;
+            let report = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
+            let hv = report.metrics.hv.value;
+            line.eval_hv = Some(hv);
+            line.eval_eu = Some(report.metrics.eu);
+            // Log line, then best.d3po, then the checkpoint that commits both
+            // (a kill in between is undone by the next resume).
+            log.append(&line)?;
+            if trainer.best.as_ref().is_none_or(|b| hv > b.value) {
+                let model = trainer.export()?;
+                write_atomic(&best_path, &model)?;
+                trainer.best = Some(BestEval {
+                    metric: BEST_METRIC.into(),
+                    protocol: protocol.clone(),
+                    prefs: cfg.eval_prefs,
+                    episodes: cfg.eval_episodes,
+                    value: hv,
+                    update: trainer.updates,
+                    steps: trainer.steps,
+                    model,
+                });
+            }
+            last_good = trainer.checkpoint(&env_options);
+            save_checkpoint(&out, &last_good)?;
+            if last {
+                final_report = Some(report);
+            }
+        } else {
+            log.append(&line)?;
+            last_good = trainer.checkpoint(&env_options);
         }
-        serde_json::to_writer(&mut log, &line)?;
-        writeln!(log)?;
         if !args.quiet && (last_print.elapsed().as_secs_f64() >= 1.0 || trainer.steps >= args.steps)
         {
             last_print = Instant::now();
@@ -293,14 +362,14 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             );
         }
     }
-    log.flush()?;
-    save_checkpoint(&out, &trainer.checkpoint(&env_options))?;
     let model = trainer.export()?;
-    std::fs::write(out.join("model.d3po"), &model)?;
-    let report = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
-    if report.metrics.hv.value > best_hv {
-        std::fs::write(out.join("best.d3po"), &model)?;
-    }
+    write_atomic(&out.join("model.d3po"), &model)?;
+    // A resumed run that had nothing left to do: its last update was
+    // evaluated before; report that model again.
+    let report = match final_report {
+        Some(r) => r,
+        None => trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?,
+    };
     write_report(&out, &report, &trainer.spec.objectives)?;
     let m = &report.metrics;
     let seconds = trainer.elapsed_seconds().max(1e-9);
@@ -327,29 +396,50 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes `checkpoint.json` through a temporary file and a rename, so a crash
-/// mid-write never leaves a truncated checkpoint. Only given states after an update
-/// that passed the divergence check, so a diverged state is never saved.
+/// Makes `path` (best.d3po) hold `best`'s model, or not exist without one;
+/// returns whether anything changed.
+fn restore_best(path: &Path, best: Option<&BestEval>) -> anyhow::Result<bool> {
+    let current = match std::fs::read(path) {
+        Ok(bytes) => Some(bytes),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
+    };
+    match (best, current) {
+        (Some(b), Some(c)) if c == b.model => Ok(false),
+        (Some(b), _) => write_atomic(path, &b.model).map(|()| true),
+        (None, Some(_)) => std::fs::remove_file(path)
+            .with_context(|| format!("removing {}", path.display()))
+            .map(|()| true),
+        (None, None) => Ok(false),
+    }
+}
+
+/// Writes `checkpoint.json` atomically ([`write_atomic`]). Only given states
+/// after an update that passed the divergence check, so a diverged state is
+/// never saved.
 fn save_checkpoint(out: &Path, checkpoint: &Checkpoint) -> anyhow::Result<()> {
-    let tmp = out.join("checkpoint.json.tmp");
-    std::fs::write(&tmp, serde_json::to_vec(checkpoint)?)?;
-    std::fs::rename(&tmp, out.join("checkpoint.json")).context("saving checkpoint.json")?;
-    Ok(())
+    write_atomic(
+        &out.join("checkpoint.json"),
+        &serde_json::to_vec(checkpoint)?,
+    )
 }
 
 /// `eval.json` (the full report), `front.csv` (one point per line) and `front.svg`.
 fn write_report(out: &Path, report: &EvalReport, names: &[String]) -> anyhow::Result<()> {
-    std::fs::write(out.join("eval.json"), serde_json::to_string_pretty(report)?)?;
+    write_atomic(
+        &out.join("eval.json"),
+        serde_json::to_string_pretty(report)?.as_bytes(),
+    )?;
     let mut csv = String::new();
     for p in &report.front {
         let row: Vec<String> = p.iter().map(|v| format!("{v}")).collect();
         csv.push_str(&row.join(","));
         csv.push('\n');
     }
-    std::fs::write(out.join("front.csv"), csv)?;
-    std::fs::write(
-        out.join("front.svg"),
-        d3po_train::plot::report_svg(report, names),
+    write_atomic(&out.join("front.csv"), csv.as_bytes())?;
+    write_atomic(
+        &out.join("front.svg"),
+        d3po_train::plot::report_svg(report, names).as_bytes(),
     )?;
     Ok(())
 }
