@@ -182,14 +182,16 @@ def compare(roots, args):
     hv_s, eu_s = scales(roots[0], args, first)
     print(f"HV {scale_label(hv_s)}, EU {scale_label(eu_s)}; mean ± std [95 % interval of the mean], final model.d3po")
     print()
-    print("| run set | seeds | HV (paper) | EU (paper) | HV (authors) | EU (authors) | front points (paper) |")
-    print("|---|---|---|---|---|---|---|")
+    print("| run set | seeds | HV (paper) | EU (paper) | HV (authors) | EU (authors) | lowest HV (paper) | SP App. B (paper) | front points (paper) |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for r in roots:
         p, a = protocol_rows(r, "paper"), protocol_rows(r, "authors")
         if not p:
             continue
         cells = [fmt([x["hv"] for x in p], hv_s), fmt([x["eu"] for x in p], eu_s),
                  fmt([x["hv"] for x in a], hv_s) if a else "", fmt([x["eu"] for x in a], eu_s) if a else "",
+                 f"{min(x['hv'] for x in p) / hv_s:.3f}",
+                 f"{statistics.mean(x['spb'] for x in p):.4g} ± {statistics.stdev(x['spb'] for x in p) if len(p) > 1 else 0:.2g}",
                  f"{statistics.mean(x['card'] for x in p):.1f}"]
         print(f"| {r.name} | {len(p)} | " + " | ".join(cells) + " |")
 
