@@ -11,6 +11,7 @@
 //!   over iceoryx2).
 //! * [`algo`] — D3PO learning, and the export of its actor to the d3po-infer
 //!   model file ([`algo::export`]); [`plot`] — front SVGs.
+//! * [`progress`] — progress reports of long computations (filter, HV).
 //!
 //! Features: `demo` (the live demo: axum, tokio, iceoryx2) and `cli` (the
 //! `d3po-train` binary: clap, and `demo`), both on by default. The library
@@ -24,3 +25,4 @@ pub mod env;
 pub mod eval;
 pub mod nn;
 pub mod plot;
+pub mod progress;

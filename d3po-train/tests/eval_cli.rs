@@ -6,6 +6,8 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::{Command, Output, Stdio};
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
 
 const BIN: &str = env!("CARGO_BIN_EXE_d3po-train");
@@ -179,6 +181,64 @@ fn monte_carlo_is_labelled() {
 }
 
 #[test]
+fn a_large_front_gets_the_estimate_with_progress_on_stderr_only() {
+    // 10⁵ points on the 4-d unit simplex, none dominated: the front
+    // at a tenth of its size. This took minutes (a filter that scanned the
+    // kept points twice, WFG until its budget ran out, a scan per sample).
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut csv = String::new();
+    for _ in 0..100_000 {
+        let e: Vec<f64> = (0..4).map(|_| -(1.0 - rng.random::<f64>()).ln()).collect();
+        let s: f64 = e.iter().sum();
+        let row: Vec<String> = e.iter().map(|x| (x / s).to_string()).collect();
+        csv.push_str(&row.join(","));
+        csv.push('\n');
+    }
+    let f = write_file("simplex4.csv", csv.as_bytes());
+    let args = [
+        "metrics",
+        "--front",
+        f.to_str().unwrap(),
+        "--ref",
+        "0,0,0,0",
+        "--hv-samples",
+        "100000",
+        "--progress-every",
+        "0",
+    ];
+    let out = run(&args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    // stdout is the JSON alone.
+    let j: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["input"]["points_read"], 100_000);
+    assert_eq!(j["input"]["points_removed_by_filter"], 0);
+    assert_eq!(j["hv"]["points_used"], 100_000);
+    let method = &j["hv"]["method"];
+    assert_eq!(method["kind"], "monte-carlo");
+    assert!(
+        method["reason"].as_str().unwrap().contains("n(n-1)/2"),
+        "{method}"
+    );
+    let value = j["hv"]["value"].as_f64().unwrap();
+    let (low, high) = (
+        method["ci95"][0].as_f64().unwrap(),
+        method["ci95"][1].as_f64().unwrap(),
+    );
+    assert!(low <= value && value <= high, "{method}");
+    // Everything dominated lies below the simplex: volume 1/4! = 1/24.
+    assert!(low < 1.0 / 24.0 && value > 0.03, "{value} {method}");
+    for line in [
+        "metrics: Pareto filter: 0/100000 (0%)",
+        "metrics: Pareto filter: 100000/100000 (100%)",
+        "metrics: Monte-Carlo hypervolume: 100000/100000 (100%)",
+        "95% interval",
+    ] {
+        assert!(stderr.contains(line), "no '{line}' in: {stderr}");
+    }
+}
+
+#[test]
 fn bad_input_is_a_clear_error() {
     let dst = write_file("bad_ok.csv", DST4.as_bytes());
     let dst = dst.to_str().unwrap();
@@ -237,6 +297,18 @@ fn bad_input_is_a_clear_error() {
     fails_with(
         &["metrics", "--front", dst, "--ref", "0,x"],
         "--ref: value 2 ('x') is not a number",
+    );
+    fails_with(
+        &[
+            "metrics",
+            "--front",
+            dst,
+            "--ref",
+            "0,-25",
+            "--progress-every",
+            "nan",
+        ],
+        "--progress-every: NaN is not a number of seconds",
     );
     fails_with(
         &["metrics", "--front", dst, "--ref", "0,NaN"],

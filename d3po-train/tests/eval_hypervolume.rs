@@ -3,8 +3,8 @@
 
 use d3po_train::eval::MetricError;
 use d3po_train::eval::hypervolume::{
-    ExactAlgorithm, HvMethod, HvOptions, HvStrategy, hypervolume, hypervolume_monte_carlo,
-    hypervolume_with,
+    ExactAlgorithm, HvMethod, HvOptions, HvStrategy, exact_work, hypervolume,
+    hypervolume_monte_carlo, hypervolume_with,
 };
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
@@ -291,6 +291,104 @@ fn auto_falls_back_to_monte_carlo_when_the_budget_runs_out() {
         ..tight
     };
     let exact = hypervolume_with(&front, &r, &generous).unwrap();
+    assert!(exact.is_exact());
+    assert_eq!(exact.value, hypervolume(&front, &r).unwrap());
+}
+
+/// `n` points on the unit simplex (Dirichlet(1): normalised exponentials),
+/// so no point dominates another: the worst case for a filter or a
+/// dominance check that scans the kept points.
+fn simplex_front(rng: &mut ChaCha8Rng, n: usize, d: usize) -> Vec<Vec<f64>> {
+    (0..n)
+        .map(|_| {
+            let e: Vec<f64> = (0..d).map(|_| -(1.0 - rng.random::<f64>()).ln()).collect();
+            let s: f64 = e.iter().sum();
+            e.iter().map(|x| x / s).collect()
+        })
+        .collect()
+}
+
+#[test]
+fn monte_carlo_is_within_four_sigma_of_the_exact_value_on_large_fronts() {
+    // Exact is cheap in 2-d and 3-d at any size, and in 4-d for a few
+    // hundred points: the estimate must land within 4 binomial standard
+    // deviations of it (a 1-in-15 000 event per case if unbiased; seeded,
+    // so the test is stable), and its 95% interval must be ±1.96σ wide.
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let samples = 200_000u64;
+    for (d, n) in [(2, 100_000), (3, 100_000), (3, 2_000), (4, 300), (5, 60)] {
+        let front = simplex_front(&mut rng, n, d);
+        let r = vec![0.0; d];
+        let exact = hypervolume(&front, &r).unwrap();
+        let upper: Vec<f64> = (0..d)
+            .map(|k| front.iter().map(|p| p[k]).fold(0.0, f64::max))
+            .collect();
+        let box_vol: f64 = upper.iter().product();
+        let p = exact / box_vol;
+        let sigma = box_vol * (p * (1.0 - p) / samples as f64).sqrt();
+        let est = hypervolume_monte_carlo(&front, &r, samples, 5).unwrap();
+        let HvMethod::MonteCarlo { ci95, .. } = est.method else {
+            panic!("not labelled Monte-Carlo")
+        };
+        assert!(
+            (est.value - exact).abs() <= 4.0 * sigma,
+            "d={d} n={n}: estimate {} vs exact {exact}, σ {sigma}",
+            est.value
+        );
+        let half = (ci95[1] - ci95[0]) / 2.0;
+        assert!(
+            (half / (1.96 * sigma) - 1.0).abs() < 0.05,
+            "d={d} n={n}: interval half-width {half}, 1.96σ = {}",
+            1.96 * sigma
+        );
+        assert!(ci95[0] <= est.value && est.value <= ci95[1]);
+    }
+}
+
+#[test]
+fn wfg_work_is_at_least_the_auto_floor() {
+    // The rule `auto` uses to skip WFG: on n non-dominated points its work
+    // counter reaches n(n-1)/2. Checked against the counter itself.
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    for (d, n) in [(4, 2), (4, 50), (5, 120), (6, 40), (9, 30)] {
+        let front = simplex_front(&mut rng, n, d);
+        let floor = (n * (n - 1) / 2) as u64;
+        let work = exact_work(&front, &vec![0.0; d]).unwrap();
+        assert!(
+            work >= floor,
+            "d={d} n={n}: work {work} < n(n-1)/2 = {floor}"
+        );
+    }
+}
+
+#[test]
+fn auto_skips_exact_when_its_floor_exceeds_the_budget() {
+    let mut rng = ChaCha8Rng::seed_from_u64(6);
+    let front = simplex_front(&mut rng, 200, 5);
+    let r = vec![0.0; 5];
+    let floor = 200 * 199 / 2;
+    let with_budget = |work_budget| HvOptions {
+        strategy: HvStrategy::Auto { work_budget },
+        samples: 20_000,
+        ..HvOptions::default()
+    };
+    let skipped = hypervolume_with(&front, &r, &with_budget(floor - 1)).unwrap();
+    let HvMethod::MonteCarlo { reason, .. } = &skipped.method else {
+        panic!("a budget below n(n-1)/2 must give the estimate")
+    };
+    assert!(reason.contains("n(n-1)/2 = 19900"), "{reason}");
+    // The same estimate as asking for Monte-Carlo directly.
+    let asked = hypervolume_monte_carlo(&front, &r, 20_000, 0).unwrap();
+    assert_eq!(skipped.value, asked.value);
+    // At the floor WFG is tried; it needs more, so it runs out on the way.
+    let tried = hypervolume_with(&front, &r, &with_budget(floor)).unwrap();
+    let HvMethod::MonteCarlo { reason, .. } = &tried.method else {
+        panic!("WFG needs more than the floor here")
+    };
+    assert!(reason.contains("exceeded"), "{reason}");
+    // With its exact work as the budget, the value is exact.
+    let work = exact_work(&front, &r).unwrap();
+    let exact = hypervolume_with(&front, &r, &with_budget(work)).unwrap();
     assert!(exact.is_exact());
     assert_eq!(exact.value, hypervolume(&front, &r).unwrap());
 }

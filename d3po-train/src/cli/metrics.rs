@@ -3,21 +3,26 @@
 //!
 //! The front is Pareto-filtered first (dominated points and duplicates
 //! removed, as morl-baselines does before it reports), unless `--no-filter`.
-//! Formats, formulas and sources: docs/METRICS.md.
+//! Formats, formulas and sources: docs/METRICS.md. Long computations (the
+//! filter and the hypervolume of a large front) report progress on stderr.
 
 use std::io::Read;
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
+use d3po_train::eval::HvMethod;
 use d3po_train::eval::front_csv::{CsvFront, parse_front_csv};
 use d3po_train::eval::hypervolume::{DEFAULT_SAMPLES, DEFAULT_WORK_BUDGET};
-use d3po_train::eval::pareto::pareto_front;
-use d3po_train::eval::summary::{FrontMetrics, front_metrics};
+use d3po_train::eval::pareto::pareto_front_reporting;
+use d3po_train::eval::summary::{FrontMetrics, front_metrics_reporting};
 use d3po_train::eval::utility::{igd, maximum_utility_loss};
 use d3po_train::eval::weights::PreferenceSet;
 use d3po_train::eval::{HvOptions, HvStrategy};
 use serde::Serialize;
+
+use super::stderr_progress::StderrProgress;
 
 /// Arguments of `metrics`.
 #[derive(Args)]
@@ -48,8 +53,12 @@ pub struct MetricsArgs {
     /// Use the rows as given instead of Pareto-filtering them first.
     #[arg(long)]
     no_filter: bool,
-    /// Hypervolume method: exact, Monte-Carlo, or exact unless the exact
-    /// algorithm's deterministic work budget runs out (then Monte-Carlo).
+    /// Hypervolume method: exact, Monte-Carlo, or `auto`: exact for 1-3
+    /// objectives; for 4 or more, exact WFG unless its deterministic work
+    /// counter would pass `--hv-budget` — Monte-Carlo at once when
+    /// n(n-1)/2 exceeds the budget for the n non-dominated points beyond the
+    /// reference (a certain overrun; n ≥ 63 247 with the default budget),
+    /// else after the counter runs out. The JSON names the method, and for Monte-Carlo its 95% interval.
     #[arg(long, value_enum, default_value_t = HvKind::Auto)]
     hv: HvKind,
     /// Monte-Carlo samples (when the estimate is used).
@@ -64,6 +73,11 @@ pub struct MetricsArgs {
     /// Threads for the exact high-dimensional hypervolume (value unchanged).
     #[arg(long, default_value_t = 1)]
     threads: usize,
+    /// Seconds between progress lines on stderr (filter, hypervolume); a
+    /// stage that printed also prints its end. 0 prints every report (about
+    /// one per percent).
+    #[arg(long, value_name = "SECONDS", default_value_t = 2.0)]
+    progress_every: f64,
     /// A known (true) front, same CSV format: adds IGD and maximum utility loss.
     #[arg(long, value_name = "FILE")]
     known_front: Option<PathBuf>,
@@ -114,6 +128,13 @@ struct Output {
 /// Runs `metrics`.
 pub fn run(args: MetricsArgs) -> anyhow::Result<()> {
     let ref_point = parse_ref(&args.ref_point)?;
+    let progress_every = Duration::try_from_secs_f64(args.progress_every).map_err(|_| {
+        anyhow::anyhow!(
+            "--progress-every: {} is not a number of seconds ≥ 0",
+            args.progress_every
+        )
+    })?;
+    let progress = StderrProgress::new(progress_every);
     let csv = read_front(&args.front)?;
     let dim = csv.dim();
     if csv.points.is_empty() {
@@ -132,7 +153,7 @@ pub fn run(args: MetricsArgs) -> anyhow::Result<()> {
     let front = if args.no_filter {
         csv.points.clone()
     } else {
-        pareto_front(&csv.points)?
+        pareto_front_reporting(&csv.points, &progress)?
     };
     let weights = match args.weight_set {
         WeightKind::Energy => PreferenceSet::Energy {
@@ -159,7 +180,23 @@ pub fn run(args: MetricsArgs) -> anyhow::Result<()> {
         seed: args.hv_seed,
         threads: args.threads,
     };
-    let metrics = front_metrics(&front, &ref_point, weights, &hv).context("computing metrics")?;
+    let metrics = front_metrics_reporting(&front, &ref_point, weights, &hv, &progress)
+        .context("computing metrics")?;
+    if let HvMethod::MonteCarlo {
+        ci95,
+        samples,
+        reason,
+        ..
+    } = &metrics.hv.method
+    {
+        // Also in the JSON; said here so an estimate is never taken for
+        // the exact value by someone reading only the terminal.
+        eprintln!(
+            "metrics: hypervolume is a Monte-Carlo estimate ({reason}): {:e}, \
+             95% interval [{:e}, {:e}] from {samples} samples",
+            metrics.hv.value, ci95[0], ci95[1]
+        );
+    }
     if let Some(plot) = &args.plot {
         let names = csv
             .header

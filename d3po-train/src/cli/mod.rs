@@ -6,4 +6,5 @@ pub mod export;
 pub mod human;
 pub mod metrics;
 pub mod pref;
+mod stderr_progress;
 pub mod train;

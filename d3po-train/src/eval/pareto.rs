@@ -4,6 +4,7 @@
 
 use super::error::{MetricError, common_dim};
 use crate::dominance;
+use crate::progress::{Progress, Silent};
 
 pub(crate) use crate::dominance::cmp_finite;
 pub use crate::dominance::{dominates, weakly_dominates};
@@ -13,15 +14,32 @@ pub use crate::dominance::{dominates, weakly_dominates};
 /// Errors on rows of unequal length or non-finite values. An empty input
 /// gives an empty output.
 pub fn non_dominated_indices<P: AsRef<[f64]>>(points: &[P]) -> Result<Vec<usize>, MetricError> {
+    non_dominated_indices_reporting(points, &Silent)
+}
+
+/// [`non_dominated_indices`], reporting progress
+/// ([`dominance::FILTER_STAGE`]).
+pub fn non_dominated_indices_reporting<P: AsRef<[f64]>>(
+    points: &[P],
+    progress: &dyn Progress,
+) -> Result<Vec<usize>, MetricError> {
     let Some(dim) = common_dim("point", points)? else {
         return Ok(Vec::new());
     };
-    Ok(dominance::non_dominated(points, dim))
+    Ok(dominance::non_dominated_reporting(points, dim, progress))
 }
 
 /// The Pareto front of `points` (copies of the surviving rows, input order).
 pub fn pareto_front<P: AsRef<[f64]>>(points: &[P]) -> Result<Vec<Vec<f64>>, MetricError> {
-    Ok(non_dominated_indices(points)?
+    pareto_front_reporting(points, &Silent)
+}
+
+/// [`pareto_front`], reporting progress ([`dominance::FILTER_STAGE`]).
+pub fn pareto_front_reporting<P: AsRef<[f64]>>(
+    points: &[P],
+    progress: &dyn Progress,
+) -> Result<Vec<Vec<f64>>, MetricError> {
+    Ok(non_dominated_indices_reporting(points, progress)?
         .into_iter()
         .map(|i| points[i].as_ref().to_vec())
         .collect())

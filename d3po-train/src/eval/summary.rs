@@ -5,10 +5,11 @@
 use serde::{Deserialize, Serialize};
 
 use super::MetricError;
-use super::hypervolume::{HvOptions, HvResult, hypervolume_with};
+use super::hypervolume::{HvOptions, HvResult, hypervolume_reporting};
 use super::sparsity::{sparsity_morl, sparsity_paper};
 use super::utility::{cardinality, expected_utility};
 use super::weights::PreferenceSet;
+use crate::progress::{Progress, Silent};
 
 /// Default weight set for EU: 100 Riesz-energy weights, seed 42 — what
 /// morl-baselines' `equally_spaced_weights(d, 100)` asks pymoo for.
@@ -49,7 +50,20 @@ pub fn front_metrics<P: AsRef<[f64]>>(
     eu_weights: PreferenceSet,
     hv_options: &HvOptions,
 ) -> Result<FrontMetrics, MetricError> {
-    let hv = hypervolume_with(front, ref_point, hv_options)?;
+    front_metrics_reporting(front, ref_point, eu_weights, hv_options, &Silent)
+}
+
+/// [`front_metrics`], reporting the hypervolume's progress (see
+/// [`super::hypervolume::hypervolume_reporting`]); the other metrics take
+/// O(n log n) or O(n·|W|) and report nothing.
+pub fn front_metrics_reporting<P: AsRef<[f64]>>(
+    front: &[P],
+    ref_point: &[f64],
+    eu_weights: PreferenceSet,
+    hv_options: &HvOptions,
+    progress: &dyn Progress,
+) -> Result<FrontMetrics, MetricError> {
+    let hv = hypervolume_reporting(front, ref_point, hv_options, progress)?;
     let weights = eu_weights.generate(ref_point.len())?;
     Ok(FrontMetrics {
         hv,

@@ -25,6 +25,11 @@
 //! For fronts too large for exact computation, [`hypervolume_with`] can
 //! fall back to (or be told to use) a seeded Monte-Carlo estimate with a 95%
 //! interval; [`HvResult::method`] always says which one produced the value.
+//! Each sample's "is it dominated?" goes through a k-d tree of the front
+//! ([`crate::dominance::index`]), so the estimate's cost grows far slower
+//! than the front. `Auto` skips WFG outright when its work is certain to
+//! exceed the budget (n(n−1)/2 units at least, see [`HvStrategy::Auto`]).
+//! [`hypervolume_reporting`] reports the progress of the long stages.
 
 mod monte_carlo;
 mod rows;
@@ -35,6 +40,11 @@ mod wfg;
 use serde::{Deserialize, Serialize};
 
 use super::error::{MetricError, check_vectors};
+use crate::dominance;
+use crate::progress::{Progress, Silent};
+
+pub use monte_carlo::MONTE_CARLO_STAGE;
+pub use wfg::WFG_STAGE;
 
 /// Which exact algorithm computed a value.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -102,7 +112,11 @@ pub enum HvStrategy {
     MonteCarlo,
     /// Exact unless WFG's work counter exceeds `work_budget`, then the
     /// estimate. The counter depends only on the input, so the choice is
-    /// deterministic (not a wall-clock timeout).
+    /// deterministic (not a wall-clock timeout). With n non-dominated points
+    /// beyond the reference (d ≥ 4) the counter reaches at least n(n−1)/2,
+    /// so when that exceeds the budget the estimate is used at once, without
+    /// spending the budget first (same result, sooner). d ≤ 3 is always
+    /// exact (O(n log n)).
     Auto {
         /// Work units (rows limited + dominance comparisons) allowed.
         work_budget: u64,
@@ -155,7 +169,11 @@ struct Prepared {
     rows: Vec<f64>,
 }
 
-fn prepare<P: AsRef<[f64]>>(points: &[P], reference: &[f64]) -> Result<Prepared, MetricError> {
+fn prepare<P: AsRef<[f64]>>(
+    points: &[P],
+    reference: &[f64],
+    progress: &dyn Progress,
+) -> Result<Prepared, MetricError> {
     check_vectors("reference point", &[reference], reference.len())?;
     let d = reference.len();
     check_vectors("front point", points, d)?;
@@ -170,10 +188,16 @@ fn prepare<P: AsRef<[f64]>>(points: &[P], reference: &[f64]) -> Result<Prepared,
     }
     let mut idx = Vec::new();
     let rows = if d >= 4 {
-        let mut out = Vec::new();
-        let mut work = 0;
-        n = rows::sort_nondominated(&shifted, n, d, &mut idx, &mut out, &mut work);
-        out
+        // WFG needs the non-dominated set; the sort-and-scan of `rows` would
+        // be quadratic on a large front, the indexed filter is not.
+        let all: Vec<&[f64]> = shifted.chunks_exact(d).collect();
+        let kept = dominance::non_dominated_reporting(&all, d, progress);
+        let mut front = Vec::with_capacity(kept.len() * d);
+        for &i in &kept {
+            front.extend_from_slice(all[i]);
+        }
+        n = kept.len();
+        rows::sort_rows(&front, n, d, &mut idx)
     } else {
         rows::sort_rows(&shifted, n, d, &mut idx)
     };
@@ -184,6 +208,7 @@ fn exact(
     prep: &Prepared,
     threads: usize,
     budget: Option<u64>,
+    progress: &dyn Progress,
 ) -> Result<HvResult, wfg::OverBudget> {
     let Prepared { d, n, ref rows } = *prep;
     let (value, algorithm) = if n == 0 {
@@ -205,7 +230,7 @@ fn exact(
     } else {
         let budget = wfg::Budget::new(budget);
         (
-            wfg::volume(rows, n, d, threads, &budget)?,
+            wfg::volume(rows, n, d, threads, &budget, progress)?,
             ExactAlgorithm::Wfg,
         )
     };
@@ -216,8 +241,14 @@ fn exact(
     })
 }
 
-fn monte_carlo(prep: &Prepared, samples: u64, seed: u64, reason: &str) -> HvResult {
-    let (value, ci95) = monte_carlo::estimate(&prep.rows, prep.n, prep.d, samples, seed);
+fn monte_carlo(
+    prep: &Prepared,
+    samples: u64,
+    seed: u64,
+    reason: &str,
+    progress: &dyn Progress,
+) -> HvResult {
+    let (value, ci95) = monte_carlo::estimate(&prep.rows, prep.n, prep.d, samples, seed, progress);
     HvResult {
         value,
         method: HvMethod::MonteCarlo {
@@ -239,8 +270,8 @@ fn monte_carlo(prep: &Prepared, samples: u64, seed: u64, reason: &str) -> HvResu
 /// assert_eq!(hypervolume(&front, &[0.0, 0.0]).unwrap(), 6.0);
 /// ```
 pub fn hypervolume<P: AsRef<[f64]>>(points: &[P], reference: &[f64]) -> Result<f64, MetricError> {
-    let prep = prepare(points, reference)?;
-    match exact(&prep, 1, None) {
+    let prep = prepare(points, reference, &Silent)?;
+    match exact(&prep, 1, None, &Silent) {
         Ok(r) => Ok(r.value),
         // Unreachable without a budget; reported rather than panicking.
         Err(wfg::OverBudget) => Err(MetricError::InvalidArgument(
@@ -261,8 +292,8 @@ pub fn hypervolume_monte_carlo<P: AsRef<[f64]>>(
             "Monte-Carlo hypervolume needs at least one sample".into(),
         ));
     }
-    let prep = prepare(points, reference)?;
-    Ok(monte_carlo(&prep, samples, seed, "requested"))
+    let prep = prepare(points, reference, &Silent)?;
+    Ok(monte_carlo(&prep, samples, seed, "requested", &Silent))
 }
 
 /// Hypervolume by the strategy in `options`; the result says which method
@@ -272,43 +303,73 @@ pub fn hypervolume_with<P: AsRef<[f64]>>(
     reference: &[f64],
     options: &HvOptions,
 ) -> Result<HvResult, MetricError> {
+    hypervolume_reporting(points, reference, options, &Silent)
+}
+
+/// [`hypervolume_with`], reporting the progress of its stages: the Pareto
+/// filter for d ≥ 4 ([`crate::dominance::FILTER_STAGE`]), [`WFG_STAGE`] or
+/// [`MONTE_CARLO_STAGE`].
+pub fn hypervolume_reporting<P: AsRef<[f64]>>(
+    points: &[P],
+    reference: &[f64],
+    options: &HvOptions,
+    progress: &dyn Progress,
+) -> Result<HvResult, MetricError> {
     if options.samples == 0 && options.strategy != HvStrategy::Exact {
         return Err(MetricError::InvalidArgument(
             "Monte-Carlo hypervolume needs at least one sample".into(),
         ));
     }
-    let prep = prepare(points, reference)?;
+    let prep = prepare(points, reference, progress)?;
     let threads = options.threads.max(1);
+    let estimate =
+        |reason: &str| monte_carlo(&prep, options.samples, options.seed, reason, progress);
     match options.strategy {
-        HvStrategy::MonteCarlo => Ok(monte_carlo(
-            &prep,
-            options.samples,
-            options.seed,
-            "requested",
-        )),
-        HvStrategy::Exact => exact(&prep, threads, None).map_err(|wfg::OverBudget| {
+        HvStrategy::MonteCarlo => Ok(estimate("requested")),
+        HvStrategy::Exact => exact(&prep, threads, None, progress).map_err(|wfg::OverBudget| {
             MetricError::InvalidArgument("hypervolume: work budget exceeded".into())
         }),
-        HvStrategy::Auto { work_budget } => match exact(&prep, threads, Some(work_budget)) {
-            Ok(r) => Ok(r),
-            Err(wfg::OverBudget) => Ok(monte_carlo(
-                &prep,
-                options.samples,
-                options.seed,
-                &format!("exact WFG exceeded its work budget of {work_budget} units"),
-            )),
-        },
+        HvStrategy::Auto { work_budget } => {
+            let floor = wfg_work_floor(&prep);
+            if floor > work_budget {
+                return Ok(estimate(&format!(
+                    "exact WFG needs at least n(n-1)/2 = {floor} work units for n = {} \
+                     non-dominated points, more than its budget of {work_budget}",
+                    prep.n
+                )));
+            }
+            match exact(&prep, threads, Some(work_budget), progress) {
+                Ok(r) => Ok(r),
+                Err(wfg::OverBudget) => Ok(estimate(&format!(
+                    "exact WFG exceeded its work budget of {work_budget} units"
+                ))),
+            }
+        }
     }
+}
+
+/// A lower bound on WFG's work counter, known before starting: at the top
+/// level, term i limits all i earlier rows (no earlier row can cover a row's
+/// projection, since that row would then weakly dominate it, and the set is
+/// non-dominated without duplicates), so the counter reaches at least
+/// 0 + 1 + … + (n−1). When this exceeds the budget, WFG is certain to run
+/// out, and `Auto` skips it instead of spending the budget first.
+fn wfg_work_floor(prep: &Prepared) -> u64 {
+    if prep.d < 4 || prep.n < 2 {
+        return 0;
+    }
+    let n = prep.n as u64;
+    n.saturating_mul(n - 1) / 2
 }
 
 /// Work units WFG spends on a front (for calibrating budgets and benches).
 pub fn exact_work<P: AsRef<[f64]>>(points: &[P], reference: &[f64]) -> Result<u64, MetricError> {
-    let prep = prepare(points, reference)?;
+    let prep = prepare(points, reference, &Silent)?;
     if prep.d < 4 || prep.n < 2 {
         return Ok(prep.n as u64);
     }
     let budget = wfg::Budget::new(None);
     // Without a limit the computation cannot run out of budget.
-    let _ = wfg::volume(&prep.rows, prep.n, prep.d, 1, &budget);
+    let _ = wfg::volume(&prep.rows, prep.n, prep.d, 1, &budget, &Silent);
     Ok(budget.used())
 }

@@ -31,6 +31,11 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use super::rows::{box_volume, row, sort_nondominated};
 use super::sweep2d::area_sorted;
 use super::sweep3d::{Staircase, volume_sorted};
+use crate::progress::{Progress, Ticker};
+
+/// Name of the exact computation's stage in [`Progress`] reports (units:
+/// top-level terms, one per point; later terms cost more).
+pub const WFG_STAGE: &str = "exact hypervolume (WFG)";
 
 /// The work budget was exhausted.
 #[derive(Debug)]
@@ -182,13 +187,16 @@ pub(super) fn volume(
     d: usize,
     threads: usize,
     budget: &Budget,
+    progress: &dyn Progress,
 ) -> Result<f64, OverBudget> {
     let threads = threads.clamp(1, n.max(1));
+    let ticker = Ticker::start(progress, WFG_STAGE, n as u64);
     let mut terms = vec![0.0; n];
     if threads == 1 {
         let mut worker = Worker::new(d, budget);
         for (i, t) in terms.iter_mut().enumerate() {
             *t = worker.slice_term(set, d, i, 0)?;
+            ticker.add(1);
         }
         worker.flush()?;
     } else {
@@ -197,11 +205,13 @@ pub(super) fn volume(
         let results: Vec<Result<Vec<(usize, f64)>, OverBudget>> = std::thread::scope(|s| {
             let handles: Vec<_> = (0..threads)
                 .map(|t| {
+                    let ticker = &ticker;
                     s.spawn(move || {
                         let mut worker = Worker::new(d, budget);
                         let mut out = Vec::new();
                         for i in (t..n).step_by(threads) {
                             out.push((i, worker.slice_term(set, d, i, 0)?));
+                            ticker.add(1);
                         }
                         worker.flush()?;
                         Ok(out)
@@ -219,5 +229,6 @@ pub(super) fn volume(
             }
         }
     }
+    ticker.finish();
     Ok(terms.iter().sum())
 }
