@@ -7,4 +7,5 @@ pub mod human;
 pub mod metrics;
 pub mod pref;
 pub mod run_dir;
+mod stderr_progress;
 pub mod train;
