@@ -2,7 +2,8 @@
 //! supervised policy process over iceoryx2) driven over HTTP. Checks that
 //! bad slider requests get 400 with a message and publish nothing, that a
 //! good one reaches the policy (its applied sequence number follows), and
-//! the start-up errors (model/env mismatch, port in use).
+//! the start-up errors (model/env mismatch, port in use), and that only the
+//! demo's own page gets in (Host, Origin, token, content type; issue 17).
 //!
 //! The page itself is tested in headless Chromium: tests/browser/run.sh.
 
@@ -52,6 +53,8 @@ fn model_file(name: &str) -> PathBuf {
 struct Demo {
     child: Child,
     addr: String,
+    /// The run's token, from the printed URL.
+    token: String,
 }
 
 impl Demo {
@@ -74,31 +77,48 @@ impl Demo {
         BufReader::new(child.stdout.take().unwrap())
             .read_line(&mut line)
             .unwrap();
-        let addr = line
+        let (addr, token) = line
             .trim()
             .strip_prefix("d3po demo listening on http://")
-            .and_then(|s| s.strip_suffix('/'))
-            .unwrap_or_else(|| panic!("unexpected first line: {line:?}"))
-            .to_owned();
-        Demo { child, addr }
+            .and_then(|s| s.split_once("/?token="))
+            .unwrap_or_else(|| panic!("unexpected first line: {line:?}"));
+        let (addr, token) = (addr.to_owned(), token.to_owned());
+        Demo { child, addr, token }
     }
 
-    /// One HTTP/1.1 request (connection closed after): (status, JSON body).
+    /// One request as the page sends it (own Host, JSON, the token):
+    /// (status, JSON body).
     fn request(&self, method: &str, path: &str, body: &str) -> (u16, Value) {
-        let mut s = TcpStream::connect(&self.addr).unwrap();
-        write!(
-            s,
-            "{method} {path} HTTP/1.1\r\nHost: {}\r\nConnection: close\r\n\
-             Content-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
-            self.addr,
-            body.len()
+        let (status, payload) = self.raw(
+            method,
+            path,
+            &[
+                ("Host", &self.addr),
+                ("Content-Type", "application/json"),
+                ("X-D3PO-Token", &self.token),
+            ],
+            body,
+        );
+        (
+            status,
+            serde_json::from_str(&payload).unwrap_or(Value::Null),
         )
-        .unwrap();
+    }
+
+    /// One HTTP/1.1 request with exactly these headers (plus Connection and
+    /// Content-Length), connection closed after: (status, body).
+    fn raw(&self, method: &str, path: &str, headers: &[(&str, &str)], body: &str) -> (u16, String) {
+        let mut s = TcpStream::connect(&self.addr).unwrap();
+        let mut head = format!("{method} {path} HTTP/1.1\r\nConnection: close\r\n");
+        for (k, v) in headers {
+            head += &format!("{k}: {v}\r\n");
+        }
+        write!(s, "{head}Content-Length: {}\r\n\r\n{body}", body.len()).unwrap();
         let mut raw = String::new();
         s.read_to_string(&mut raw).unwrap();
         let status: u16 = raw[9..12].parse().unwrap();
         let payload = raw.split_once("\r\n\r\n").map_or("", |(_, b)| b);
-        (status, serde_json::from_str(payload).unwrap_or(Value::Null))
+        (status, payload.to_owned())
     }
 
     fn state(&self) -> Value {
@@ -197,7 +217,13 @@ fn slider_requests_are_checked_and_reach_the_policy() {
 fn the_page_and_its_assets_are_served_from_the_binary() {
     let demo = Demo::start(&model_file("assets.d3po"));
     let mut s = TcpStream::connect(&demo.addr).unwrap();
-    write!(s, "GET / HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n").unwrap();
+    // The page needs no token (it holds no secret), but its own Host.
+    write!(
+        s,
+        "GET / HTTP/1.1\r\nHost: {}\r\nConnection: close\r\n\r\n",
+        demo.addr
+    )
+    .unwrap();
     let mut page = String::new();
     s.read_to_string(&mut page).unwrap();
     assert!(page.starts_with("HTTP/1.1 200"), "{page}");
@@ -222,6 +248,191 @@ fn the_page_and_its_assets_are_served_from_the_binary() {
         );
         std::thread::sleep(Duration::from_millis(20));
     }
+}
+
+/// Issue 17, part 5: any page in the user's browser could pause the demo
+/// (`curl -H 'Content-Type: text/plain' -H 'Host: evil.example' -H 'Origin:
+/// http://evil.example' -d '{"action":"pause"}' …/api/control` → 200), and a
+/// DNS-rebinding page could read the state and the model path. Each way in
+/// is tried alone, with everything else as the page sends it.
+#[test]
+fn only_the_demos_own_page_gets_in() {
+    let demo = Demo::start(&model_file("guard.d3po"));
+    let port = demo.addr.rsplit(':').next().unwrap().to_owned();
+    let (addr, token) = (demo.addr.as_str(), demo.token.as_str());
+    assert_eq!(token.len(), 32, "token {token:?}");
+    let pause = r#"{"action":"pause"}"#;
+    let page_origin = format!("http://{addr}");
+    let refused = |what: &str, (status, body): (u16, String), needle: &str| {
+        assert_eq!(status, 403, "{what}: {body}");
+        assert!(
+            body.contains(needle),
+            "{what}: expected '{needle}' in {body:?}"
+        );
+        assert!(!body.contains("guard.d3po"), "{what}: leaks the model path");
+    };
+
+    // Foreign Host (DNS rebinding), with the right token: nothing to read.
+    for path in ["/api/state", "/api/meta"] {
+        for host in [
+            "evil.example",
+            &format!("evil.example:{port}"),
+            "127.0.0.1:1",
+        ] {
+            let r = demo.raw("GET", path, &[("Host", host), ("X-D3PO-Token", token)], "");
+            refused(&format!("GET {path} Host {host}"), r, "Host");
+        }
+    }
+    let no_host = demo.raw("GET", "/api/state", &[("X-D3PO-Token", token)], "");
+    refused("no Host", no_host, "Host");
+
+    // Foreign Origin on a POST that is otherwise the page's.
+    for origin in [
+        "http://evil.example",
+        "null",
+        &format!("http://127.0.0.1:{}", 1),
+    ] {
+        let r = demo.raw(
+            "POST",
+            "/api/control",
+            &[
+                ("Host", addr),
+                ("Origin", origin),
+                ("Content-Type", "application/json"),
+                ("X-D3PO-Token", token),
+            ],
+            pause,
+        );
+        refused(&format!("Origin {origin}"), r, "cross-origin");
+    }
+
+    // text/plain (what a cross-site form or a simple fetch can send).
+    for ct in [
+        None,
+        Some("text/plain"),
+        Some("application/x-www-form-urlencoded"),
+    ] {
+        let mut headers = vec![
+            ("Host", addr),
+            ("Origin", &page_origin),
+            ("X-D3PO-Token", token),
+        ];
+        headers.extend(ct.map(|ct| ("Content-Type", ct)));
+        let r = demo.raw("POST", "/api/control", &headers, pause);
+        refused(&format!("Content-Type {ct:?}"), r, "application/json");
+    }
+
+    // No token, or a wrong one, on every API route.
+    let wrong = "0".repeat(32);
+    for (method, path) in [
+        ("GET", "/api/state"),
+        ("GET", "/api/meta"),
+        ("GET", "/api/events"),
+        ("POST", "/api/control"),
+        ("POST", "/api/pref"),
+    ] {
+        let json = ("Content-Type", "application/json");
+        for headers in [
+            vec![("Host", addr), json],
+            vec![("Host", addr), json, ("X-D3PO-Token", &wrong)],
+            vec![("Host", addr), json, ("X-D3PO-Token", &token[..31])],
+        ] {
+            let r = demo.raw(method, path, &headers, pause);
+            refused(&format!("{method} {path} {headers:?}"), r, "token");
+        }
+        let r = demo.raw(
+            method,
+            &format!("{path}?token={wrong}"),
+            &[("Host", addr), json],
+            pause,
+        );
+        refused(&format!("{method} {path}?token=wrong"), r, "token");
+    }
+
+    // The issue's reproduction, all at once.
+    let r = demo.raw(
+        "POST",
+        "/api/control",
+        &[
+            ("Host", "evil.example"),
+            ("Origin", "http://evil.example"),
+            ("Content-Type", "text/plain"),
+        ],
+        pause,
+    );
+    assert_eq!(r.0, 403, "{}", r.1);
+    assert_eq!(
+        demo.state()["paused"],
+        json!(false),
+        "a refused request paused the demo"
+    );
+
+    // The page's own flow: the printed address or localhost, the page's own
+    // Origin, the token as a header or in the query (the printed URL, EventSource).
+    let (status, page) = demo.raw("GET", &format!("/?token={token}"), &[("Host", addr)], "");
+    assert_eq!(status, 200);
+    assert!(page.contains("/app.js"));
+    let local = format!("localhost:{port}");
+    let (status, meta) = demo.raw(
+        "GET",
+        &format!("/api/meta?token={token}"),
+        &[("Host", &local)],
+        "",
+    );
+    assert_eq!(status, 200, "{meta}");
+    assert!(meta.contains("guard.d3po"));
+    let (status, body) = demo.raw(
+        "POST",
+        "/api/control",
+        &[
+            ("Host", addr),
+            ("Origin", &page_origin),
+            ("Content-Type", "application/json; charset=utf-8"),
+            ("X-D3PO-Token", token),
+        ],
+        pause,
+    );
+    assert_eq!(status, 200, "{body}");
+    assert_eq!(demo.state()["paused"], json!(true));
+    let local_origin = format!("http://{local}");
+    let (status, body) = demo.raw(
+        "POST",
+        "/api/control",
+        &[
+            ("Host", &local),
+            ("Origin", &local_origin),
+            ("Content-Type", "application/json"),
+            ("X-D3PO-Token", token),
+        ],
+        r#"{"action":"resume"}"#,
+    );
+    assert_eq!(status, 200, "{body}");
+    assert_eq!(demo.state()["paused"], json!(false));
+    let events = event_stream_head(&demo.addr, &format!("/api/events?token={token}"));
+    assert!(
+        events.starts_with("HTTP/1.1 200") && events.contains("event: state"),
+        "{events}"
+    );
+}
+
+/// The start of a server-sent event stream (read until the first event).
+fn event_stream_head(addr: &str, path: &str) -> String {
+    let mut s = TcpStream::connect(addr).unwrap();
+    s.set_read_timeout(Some(PATIENCE)).unwrap();
+    write!(
+        s,
+        "GET {path} HTTP/1.1\r\nHost: {addr}\r\nAccept: text/event-stream\r\n\r\n"
+    )
+    .unwrap();
+    let mut got = Vec::new();
+    let mut buf = [0u8; 4096];
+    while !String::from_utf8_lossy(&got).contains("\n\n") {
+        match s.read(&mut buf) {
+            Ok(0) | Err(_) => break,
+            Ok(n) => got.extend_from_slice(&buf[..n]),
+        }
+    }
+    String::from_utf8_lossy(&got).into_owned()
 }
 
 /// The process exists and is not a zombie waiting to be reaped.

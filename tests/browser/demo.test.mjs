@@ -8,10 +8,15 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import assert from 'node:assert/strict';
 
-const URL = process.env.DEMO_URL;
+const PAGE = process.env.DEMO_URL; // as printed: http://127.0.0.1:PORT/?token=…
 const SCREENSHOT = process.env.SCREENSHOT;
 const TIMEOUT = 30_000;
-assert.ok(URL, 'DEMO_URL not set');
+assert.ok(PAGE, 'DEMO_URL not set');
+const BASE = `${new URL(PAGE).origin}/`;
+const TOKEN = new URL(PAGE).searchParams.get('token');
+assert.ok(TOKEN, `no token in ${PAGE}`);
+// What the page sends with every API call (crafted requests below too).
+const AUTH = { 'x-d3po-token': TOKEN };
 
 const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
 async function until(what, cond, timeout = TIMEOUT) {
@@ -36,7 +41,7 @@ const log = (...a) => console.log('[browser-test]', ...a);
 async function openPage(ctx) {
   const page = await ctx.newPage();
   page.on('pageerror', (e) => { throw new Error(`page error: ${e}`); });
-  await page.goto(URL);
+  await page.goto(PAGE);
   await until('first telemetry on the page', async () => (await telemetryCount(page)) > 0);
   return page;
 }
@@ -97,7 +102,7 @@ try {
   const a = await oneHotRun(page, 0);
   const b = await oneHotRun(page, 3);
   // Same ω as `a` again, by a crafted request: must reproduce `a` exactly.
-  const again = await page.request.post(`${URL}api/pref`, { data: { weights: meta.objectives.map((_, i) => (i === 0 ? 1 : 0)) } });
+  const again = await page.request.post(`${BASE}api/pref`, { headers: AUTH, data: { weights: meta.objectives.map((_, i) => (i === 0 ? 1 : 0)) } });
   assert.equal(again.status(), 200);
   const c = await runAfterReset(page, (await again.json()).seq);
   for (const [run, seq] of [[a, a[0].pref_seq], [b, b[0].pref_seq], [c, c[0].pref_seq]]) {
@@ -142,14 +147,32 @@ try {
     { index: meta.objectives.length, value: 0.5 },
   ];
   for (const data of bad) {
-    const r = await page.request.post(`${URL}api/pref`, { data });
+    const r = await page.request.post(`${BASE}api/pref`, { headers: AUTH, data });
     assert.equal(r.status(), 400, `accepted ${JSON.stringify(data)}`);
     assert.ok((await r.json()).error, 'a 400 without a message');
   }
-  const raw = await page.request.post(`${URL}api/pref`, { headers: { 'content-type': 'application/json' }, data: '{"weights":[NaN]}' });
+  const raw = await page.request.post(`${BASE}api/pref`, { headers: { ...AUTH, 'content-type': 'application/json' }, data: '{"weights":[NaN]}' });
   assert.equal(raw.status(), 400);
-  assert.equal((await page.request.post(`${URL}api/control`, { data: { steps_per_second: -1 } })).status(), 400);
-  assert.equal((await (await page.request.get(`${URL}api/state`)).json()).seq, seqBefore, 'a bad request published ω');
+  assert.equal((await page.request.post(`${BASE}api/control`, { headers: AUTH, data: { steps_per_second: -1 } })).status(), 400);
+  assert.equal((await (await page.request.get(`${BASE}api/state`, { headers: AUTH })).json()).seq, seqBefore, 'a bad request published ω');
+
+  // 4b. Only the page itself gets in (issue 17): no token, a wrong one, a
+  //     foreign Origin or a text/plain POST are refused and change nothing;
+  //     a page opened without the token says what is missing.
+  for (const [what, r] of [
+    ['no token', await page.request.get(`${BASE}api/state`)],
+    ['wrong token', await page.request.get(`${BASE}api/meta`, { headers: { 'x-d3po-token': '0'.repeat(32) } })],
+    ['foreign Origin', await page.request.post(`${BASE}api/control`, { headers: { ...AUTH, origin: 'http://evil.example' }, data: { action: 'pause' } })],
+    ['text/plain', await page.request.post(`${BASE}api/control`, { headers: { ...AUTH, 'content-type': 'text/plain' }, data: '{"action":"pause"}' })],
+  ]) {
+    assert.equal(r.status(), 403, `${what} was let in`);
+  }
+  const st = await demoState(page);
+  assert.ok(st.seq === seqBefore && !st.paused, 'a refused request changed the demo');
+  const bare = await ctx.newPage();
+  await bare.goto(BASE);
+  await until('the token-less page to say what is missing', async () => /token/.test(await bare.textContent('#conn')));
+  await bare.close();
 
   // 5. Killing the policy process: the server restarts it, the page keeps updating,
   //    and the new process applies the ω in force.
@@ -173,7 +196,7 @@ try {
   await until('resumed', async () => !(await demoState(page)).paused);
 
   // 7. Screenshot with a mixed ω.
-  await page.request.post(`${URL}api/pref`, { data: { weights: meta.objectives.map((_, i) => (i < 3 ? 0.2 : 0.4 / (meta.objectives.length - 3))) } });
+  await page.request.post(`${BASE}api/pref`, { headers: AUTH, data: { weights: meta.objectives.map((_, i) => (i < 3 ? 0.2 : 0.4 / (meta.objectives.length - 3))) } });
   const nShot = await telemetryCount(page);
   await until('a screenful of steps', async () => (await telemetryCount(page)) >= nShot + 60);
   if (SCREENSHOT) await page.screenshot({ path: SCREENSHOT, fullPage: true });

@@ -9,8 +9,8 @@
 #    CI, which ran the tests just before), or $D3PO_BIN;
 # 3. trains a tiny building-9d model (4096 steps, quiet), unless MODEL=FILE
 #    names one (e.g. runs/building-9d-s0/model.d3po from the README's main job);
-# 4. starts the demo on a free port (--port 0, URL read from its stdout),
-#    runs demo.test.mjs, and always stops the demo (trap);
+# 4. starts the demo on a free port (--port 0; the URL, with the run's token,
+#    read from its stdout), runs demo.test.mjs, and always stops the demo (trap);
 # 5. writes the screenshot to docs/demo-screenshot.png (SCREENSHOT=… to change).
 set -euo pipefail
 cd "$(dirname "$0")/../.."

@@ -13,6 +13,12 @@ use d3po_train::env::EnvOptions;
 
 /// Arguments of `demo`.
 #[derive(Args)]
+#[command(after_help = "\
+Open the URL printed on stdout, e.g. http://127.0.0.1:8787/?token=3f9c…: the token is \
+made afresh each run and the page sends it on every API call; API requests without it, \
+with a Host other than this server's or an Origin other than the page's, and POSTs that \
+are not application/json get 403. Scripts: send the token as the X-D3PO-Token header or \
+the token query parameter (curl 'http://127.0.0.1:8787/api/state?token=…').")]
 pub struct DemoArgs {
     /// Model file written by `train` (e.g. runs/building-9d-s0/model.d3po).
     #[arg(long)]
@@ -23,7 +29,8 @@ pub struct DemoArgs {
     /// Port of the web page (0 picks a free one; the URL is printed on stdout).
     #[arg(long, default_value_t = 8787)]
     port: u16,
-    /// Address to listen on. The demo has no authentication: keep it local.
+    /// Address to listen on. The URL's token is the only access control and the
+    /// traffic is plain HTTP: keep it local.
     #[arg(long, default_value = "127.0.0.1")]
     bind: IpAddr,
     /// Instance name in the iceoryx2 service names d3po/demo/<NAME>/{pref,telemetry,control}

@@ -13,6 +13,17 @@ const MAX_FRAMES = 5000;
 const demo = { meta: null, state: null, frames: [], episode: [], telemetry: 0, errors: [] };
 window.__demo = demo;
 const $ = (id) => document.getElementById(id);
+// The run's token comes in this page's own URL (`d3po-train demo` prints
+// http://…/?token=…); every API call carries it, as a header on fetch and as
+// a query parameter on EventSource, which cannot set headers. Why a header
+// and not a cookie: d3po-train/src/demo/server/guard.rs.
+const TOKEN = new URLSearchParams(location.search).get('token') || '';
+function api(path, options = {}) {
+  return fetch(path, { ...options, headers: { ...(options.headers || {}), 'x-d3po-token': TOKEN } });
+}
+function postJson(path, body) {
+  return api(path, { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(body) });
+}
 let dirty = false;
 let dragging = -1;
 
@@ -228,7 +239,8 @@ async function sendSlider(index, value) {
   while (pending) {
     const body = pending; pending = null;
     try {
-      const r = await fetch('/api/pref', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(body) });
+      const r = await postJson('/api/pref', body);
+      if (r.status === 403) { $('pref-error').textContent = await r.text(); continue; }
       const j = await r.json();
       $('pref-error').textContent = r.ok ? '' : j.error;
       if (r.ok) showPref(j.pref, j.seq);
@@ -238,7 +250,7 @@ async function sendSlider(index, value) {
 }
 
 async function control(body) {
-  const r = await fetch('/api/control', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(body) });
+  const r = await postJson('/api/control', body);
   if (r.ok) showState(await r.json());
 }
 
@@ -291,10 +303,13 @@ function render() {
 }
 
 async function main() {
-  const meta = await (await fetch('/api/meta')).json();
+  const r = await api('/api/meta');
+  // 403: opened without the token (or from another address); the reason says which.
+  if (!r.ok) throw new Error((await r.text()).trim());
+  const meta = await r.json();
   demo.meta = meta;
   buildPage(meta);
-  const es = new EventSource('/api/events');
+  const es = new EventSource(`/api/events?token=${encodeURIComponent(TOKEN)}`);
   es.addEventListener('open', () => { $('conn').textContent = 'live'; });
   es.addEventListener('error', () => { $('conn').textContent = 'reconnecting…'; });
   es.addEventListener('state', (e) => showState(JSON.parse(e.data)));

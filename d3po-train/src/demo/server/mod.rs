@@ -5,6 +5,7 @@
 
 mod bridge;
 mod command;
+pub mod guard;
 mod meta;
 pub mod routes;
 mod state;
@@ -64,6 +65,7 @@ pub fn run(opts: ServerOptions) -> anyhow::Result<()> {
         }
     })?;
     let addr = listener.local_addr()?;
+    let guard = Arc::new(guard::Guard::new(addr, guard::Guard::random_token()?));
     let instance = opts.instance.unwrap_or_else(|| format!("p{}", addr.port()));
     let services = ServiceNames::new(&instance);
     let meta = meta::meta(
@@ -128,8 +130,13 @@ pub fn run(opts: ServerOptions) -> anyhow::Result<()> {
             .spawn(move || supervisor::run(child, shared))?;
     }
 
-    // One line on stdout with the URL (scripts parse it when --port 0).
-    println!("d3po demo listening on http://{addr}/");
+    // One line on stdout with the URL (scripts parse it when --port 0); it
+    // carries the run's token, without which the API answers 403 (`guard`).
+    println!(
+        "d3po demo listening on http://{addr}/?{}={}",
+        guard::TOKEN_PARAM,
+        guard.token()
+    );
     std::io::stdout().flush()?;
     eprintln!(
         "demo: {} on {}; services {}, {}, {}",
@@ -147,7 +154,7 @@ pub fn run(opts: ServerOptions) -> anyhow::Result<()> {
         .build()?
         .block_on(async move {
             let listener = tokio::net::TcpListener::from_std(listener)?;
-            axum::serve(listener, routes::router(shared)).await
+            axum::serve(listener, routes::router(shared, guard)).await
         })
         .context("the web server stopped")
 }

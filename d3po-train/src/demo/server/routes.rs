@@ -8,6 +8,9 @@
 //! | `GET /api/events` | server-sent events: `state` and `tel` (one per env step) |
 //! | `POST /api/pref` | `{"weights":[…]}` or `{"index":i,"value":v}` → `{seq, pref}`; 400 + `{error}` if invalid |
 //! | `POST /api/control` | `{"action":"pause"|"resume"|"reset"}` or `{"steps_per_second":x}`; 400 if invalid |
+//!
+//! Every request first passes [`guard`](super::guard): its own `Host` and
+//! `Origin`, the run's token on `/api/…`, JSON `POST`s; else 403.
 
 use std::convert::Infallible;
 use std::sync::Arc;
@@ -25,6 +28,7 @@ use serde_json::{Value, json};
 use tokio::sync::{broadcast, oneshot};
 
 use super::command::Command;
+use super::guard::{self, Guard};
 use super::state::{Event, Shared};
 use crate::demo::pref_request;
 use crate::demo::wire::{ControlState, SPEED_RANGE};
@@ -33,8 +37,8 @@ const INDEX_HTML: &str = include_str!("../assets/index.html");
 const APP_JS: &str = include_str!("../assets/app.js");
 const STYLE_CSS: &str = include_str!("../assets/style.css");
 
-/// The router, with `shared` as state.
-pub fn router(shared: Arc<Shared>) -> Router {
+/// The router, with `shared` as state, behind `guard`.
+pub fn router(shared: Arc<Shared>, guard: Arc<Guard>) -> Router {
     Router::new()
         .route(
             "/",
@@ -54,6 +58,7 @@ pub fn router(shared: Arc<Shared>) -> Router {
         .route("/api/pref", post(set_pref))
         .route("/api/control", post(control))
         .with_state(shared)
+        .layer(axum::middleware::from_fn_with_state(guard, guard::enforce))
 }
 
 fn asset(content_type: &'static str, body: &'static str) -> Response {
@@ -61,6 +66,10 @@ fn asset(content_type: &'static str, body: &'static str) -> Response {
         [
             (header::CONTENT_TYPE, content_type),
             (header::CACHE_CONTROL, "no-cache"),
+            // The page's URL carries the token: never send it on as a Referer,
+            // and let no other site frame the page.
+            (header::REFERRER_POLICY, "no-referrer"),
+            (header::CONTENT_SECURITY_POLICY, "frame-ancestors 'none'"),
         ],
         body,
     )
