@@ -31,6 +31,9 @@ typedef enum {
   D3PO_MODEL_VERSION = 11,
   // The model's checksum does not match (file corrupt).
   D3PO_MODEL_CHECKSUM = 12,
+  // The model file is larger than the format allows (`MAX_FILE_LEN`,
+  // 67112980 bytes); it was not read past that.
+  D3PO_MODEL_TOO_LARGE = 13,
   // The observation length differs from the model's observation dimension.
   D3PO_OBS_LENGTH = 20,
   // An observation entry is NaN or infinite.
@@ -87,6 +90,9 @@ extern "C" {
 d3po_result d3po_policy_load(const uint8_t *bytes, size_t len, d3po_policy **out);
 
 // Loads a model file from `path` (NUL-terminated UTF-8). As `d3po_policy_load`.
+// A file larger than the format allows (67112980 bytes) is refused with
+// `D3PO_MODEL_TOO_LARGE` before it is read (a device or a pipe, which have
+// no size, after reading one byte past the limit).
 //
 // # Safety
 // `path` must be a NUL-terminated string; `out` must be valid for writing a pointer.

@@ -78,6 +78,9 @@ pub unsafe extern "C" fn d3po_policy_load(
 }
 
 /// Loads a model file from `path` (NUL-terminated UTF-8). As `d3po_policy_load`.
+/// A file larger than the format allows (67112980 bytes) is refused with
+/// `D3PO_MODEL_TOO_LARGE` before it is read (a device or a pipe, which have
+/// no size, after reading one byte past the limit).
 ///
 /// # Safety
 /// `path` must be a NUL-terminated string; `out` must be valid for writing a pointer.
@@ -90,11 +93,32 @@ pub unsafe extern "C" fn d3po_policy_load_path(
         require(out)?;
         // SAFETY: NULL or a NUL-terminated string, per contract.
         let path = unsafe { utf8(path) }?;
-        let bytes = std::fs::read(path).map_err(|_| D3PO_IO)?;
+        let bytes = read_bounded(path)?;
         let policy = LoadedPolicy::from_bytes(&bytes)?;
         // SAFETY: `out` checked by `require`; valid for writes per contract.
         unsafe { write_out(out, into_handle::<d3po_policy>(policy)) }
     })
+}
+
+/// The file at `path`, or `D3PO_MODEL_TOO_LARGE` if it is longer than any
+/// model file can be: its size is checked first, and at most one byte past
+/// the limit is read, so `/dev/zero` or a pipe costs no more than a model.
+fn read_bounded(path: &str) -> Result<Vec<u8>, d3po_result> {
+    use std::io::Read as _;
+    let limit = d3po_infer::limits::MAX_FILE_LEN as u64;
+    let file = std::fs::File::open(path).map_err(|_| D3PO_IO)?;
+    let size = file.metadata().map_err(|_| D3PO_IO)?.len();
+    if size > limit {
+        return Err(D3PO_MODEL_TOO_LARGE);
+    }
+    let mut bytes = Vec::with_capacity(size as usize);
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|_| D3PO_IO)?;
+    if bytes.len() as u64 > limit {
+        return Err(D3PO_MODEL_TOO_LARGE);
+    }
+    Ok(bytes)
 }
 
 /// Frees a policy handle. NULL is a no-op.

@@ -30,6 +30,9 @@ pub enum d3po_result {
     D3PO_MODEL_VERSION = 11,
     /// The model's checksum does not match (file corrupt).
     D3PO_MODEL_CHECKSUM = 12,
+    /// The model file is larger than the format allows (`MAX_FILE_LEN`,
+    /// 67112980 bytes); it was not read past that.
+    D3PO_MODEL_TOO_LARGE = 13,
     /// The observation length differs from the model's observation dimension.
     D3PO_OBS_LENGTH = 20,
     /// An observation entry is NaN or infinite.
@@ -63,7 +66,7 @@ use d3po_result::*;
 impl d3po_result {
     /// Every code, so that `d3po_strerror` can find one from a C `int`
     /// without a cast (a unit test checks it against the header's enum).
-    pub(crate) const ALL: [d3po_result; 23] = [
+    pub(crate) const ALL: [d3po_result; 24] = [
         D3PO_OK,
         D3PO_NULL_POINTER,
         D3PO_MISALIGNED,
@@ -74,6 +77,7 @@ impl d3po_result {
         D3PO_MODEL_INVALID,
         D3PO_MODEL_VERSION,
         D3PO_MODEL_CHECKSUM,
+        D3PO_MODEL_TOO_LARGE,
         D3PO_OBS_LENGTH,
         D3PO_OBS_NON_FINITE,
         D3PO_OUTPUT_LENGTH,
@@ -108,6 +112,9 @@ impl d3po_result {
             D3PO_MODEL_INVALID => c"not a valid d3po model file",
             D3PO_MODEL_VERSION => c"model format version not supported",
             D3PO_MODEL_CHECKSUM => c"model checksum mismatch (file corrupt)",
+            D3PO_MODEL_TOO_LARGE => {
+                c"model file larger than the format allows (67112980 bytes); not read"
+            }
             D3PO_OBS_LENGTH => c"observation length differs from the model's",
             D3PO_OBS_NON_FINITE => c"observation entry is NaN or infinite",
             D3PO_OUTPUT_LENGTH => c"output buffer length differs from what the call writes",
@@ -207,6 +214,23 @@ mod tests {
         }
         assert_eq!(d3po_result::from_int(-1), None);
         assert_eq!(d3po_result::from_int(9), None);
+    }
+
+    #[test]
+    fn the_size_limit_in_the_messages_is_the_formats() {
+        let limit = d3po_infer::limits::MAX_FILE_LEN.to_string();
+        assert!(
+            D3PO_MODEL_TOO_LARGE
+                .message()
+                .to_str()
+                .unwrap()
+                .contains(&limit)
+        );
+        let header = include_str!("../../include/d3po.h");
+        assert!(
+            header.contains(&format!("{limit} bytes")),
+            "d3po.h states the limit"
+        );
     }
 
     #[test]

@@ -21,3 +21,19 @@ pub const MAX_ACTION_DIM: usize = MAX_HIDDEN_WIDTH;
 pub const MAX_HEADER_LEN: usize = 4096;
 /// Most parameters (f32 values) in one file: 16 Mi (64 MiB).
 pub const MAX_PARAMS: usize = 1 << 24;
+/// Largest model file, in bytes: the 16-byte preamble and the largest header,
+/// padded to 16 bytes, then [`MAX_PARAMS`] `f32` and the CRC-32 (the layout
+/// of docs/MODEL_FORMAT.md): 67 112 980 bytes. Readers of files compare it
+/// with the file's size before reading and read at most one byte more, so a
+/// huge file, a device or a pipe costs no more memory than a valid model.
+pub const MAX_FILE_LEN: usize = (16 + MAX_HEADER_LEN).div_ceil(16) * 16 + 4 * MAX_PARAMS + 4;
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_largest_file_is_the_largest_layout() {
+        // By hand from the byte-layout table: 16 + H = 4112 is already a
+        // multiple of 16, then 4 · 2²⁴ parameter bytes and 4 CRC bytes.
+        assert_eq!(super::MAX_FILE_LEN, 4112 + 67_108_864 + 4);
+    }
+}

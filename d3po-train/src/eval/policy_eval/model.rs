@@ -1,9 +1,11 @@
 //! A model file read and checked against the environment it will run on,
 //! shared by `eval` and the demo (which refuse a mismatch before any episode).
 
+use std::io::Read as _;
 use std::path::Path;
 
 use anyhow::{Context, anyhow, bail, ensure};
+use d3po_infer::limits::MAX_FILE_LEN;
 
 use crate::env::{ActionSpace, EnvOptions, EnvSpec, make};
 
@@ -23,8 +25,7 @@ impl CheckedModel {
     /// Reads `path` and checks it against env `env` (default: the id in the
     /// model header) built with `options`.
     pub fn load(path: &Path, env: Option<&str>, options: &EnvOptions) -> anyhow::Result<Self> {
-        let bytes =
-            std::fs::read(path).with_context(|| format!("reading the model {}", path.display()))?;
+        let bytes = read_model_file(path)?;
         let mut storage = vec![0f32; bytes.len() / 4 + 1];
         let policy = d3po_infer::Policy::from_bytes_into(&bytes, &mut storage)
             .map_err(|e| anyhow!("{}: not a usable d3po model: {e}", path.display()))?;
@@ -67,4 +68,35 @@ impl CheckedModel {
             spec,
         })
     }
+}
+
+/// Reads a model file, refusing one larger than the format allows
+/// ([`MAX_FILE_LEN`]) before reading it: by its size when it has one, and by
+/// reading at most one byte more than the limit when it has none (`/dev/zero`,
+/// a pipe), so no input costs more memory than the largest model.
+fn read_model_file(path: &Path) -> anyhow::Result<Vec<u8>> {
+    let limit = MAX_FILE_LEN as u64;
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("reading the model {}", path.display()))?;
+    let size = file
+        .metadata()
+        .with_context(|| format!("reading the model {}", path.display()))?
+        .len();
+    ensure!(
+        size <= limit,
+        "{}: {size} bytes is larger than a d3po model file can be ({limit} bytes at most, \
+         docs/MODEL_FORMAT.md)",
+        path.display()
+    );
+    let mut bytes = Vec::with_capacity(size as usize);
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("reading the model {}", path.display()))?;
+    ensure!(
+        bytes.len() as u64 <= limit,
+        "{}: more than {limit} bytes, larger than a d3po model file can be ({limit} bytes at \
+         most, docs/MODEL_FORMAT.md); stopped reading there",
+        path.display()
+    );
+    Ok(bytes)
 }
