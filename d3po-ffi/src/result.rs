@@ -156,7 +156,7 @@ impl From<Error> for d3po_result {
             Error::ObsNonFinite { .. } => D3PO_OBS_NON_FINITE,
             Error::OutputLength { .. } => D3PO_OUTPUT_LENGTH,
             Error::NonFiniteOutput { .. } => D3PO_NON_FINITE_OUTPUT,
-            Error::PrefLength { .. } => D3PO_PREF_LENGTH,
+            Error::PrefLength { .. } | Error::PrefDimOutOfRange { .. } => D3PO_PREF_LENGTH,
             Error::PrefNonFinite { .. } => D3PO_PREF_NON_FINITE,
             Error::PrefNegative { .. } => D3PO_PREF_NEGATIVE,
             Error::PrefZero => D3PO_PREF_ZERO,

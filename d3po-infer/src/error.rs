@@ -117,6 +117,16 @@ pub enum Error {
         /// Length given.
         found: usize,
     },
+    /// Preference with no entries or more than any model can have
+    /// ([`MAX_PREF_DIM`](crate::limits::MAX_PREF_DIM)), found where no model
+    /// is involved ([`Preference::new`](crate::Preference::new), the
+    /// preference channel).
+    PrefDimOutOfRange {
+        /// Length given.
+        found: usize,
+        /// Most objectives a preference can have.
+        max: usize,
+    },
     /// Preference entry is NaN or infinite.
     PrefNonFinite {
         /// Index of the entry.
@@ -212,6 +222,12 @@ impl fmt::Display for Error {
             PrefLength { expected, found } => write!(
                 f,
                 "preference has {found} entries, the model expects {expected}"
+            ),
+            PrefDimOutOfRange { found: 0, .. } => f.write_str("preference has no entries"),
+            PrefDimOutOfRange { found, max } => write!(
+                f,
+                "preference has {found} entries, more than the {max} objectives a preference \
+                 can have (d3po_infer::limits::MAX_PREF_DIM)"
             ),
             PrefNonFinite { index } => write!(f, "preference entry {index} is NaN or infinite"),
             PrefNegative { index } => write!(f, "preference entry {index} is negative"),

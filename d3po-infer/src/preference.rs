@@ -16,9 +16,9 @@ impl Preference {
     /// Validates and normalises `raw`.
     pub fn new(raw: &[f32]) -> Result<Self, Error> {
         if raw.is_empty() || raw.len() > MAX_PREF_DIM {
-            return Err(Error::PrefLength {
-                expected: MAX_PREF_DIM.min(raw.len().max(1)),
+            return Err(Error::PrefDimOutOfRange {
                 found: raw.len(),
+                max: MAX_PREF_DIM,
             });
         }
         let mut sum = 0.0f64;
@@ -75,13 +75,20 @@ mod tests {
     fn normalises_and_rejects() {
         let p = Preference::new(&[2.0, 6.0]).unwrap();
         assert_eq!(p.as_slice(), &[0.25, 0.75]);
+        // No model here: the error is the limit, not a model's dimension (issue 17).
         assert_eq!(
             Preference::new(&[]),
-            Err(Error::PrefLength {
-                expected: 1,
-                found: 0
-            })
+            Err(Error::PrefDimOutOfRange { found: 0, max: 16 })
         );
+        let e = Preference::new(&[1.0; 17]).unwrap_err();
+        assert_eq!(e, Error::PrefDimOutOfRange { found: 17, max: 16 });
+        let text = format!("{e}");
+        assert!(
+            text.contains("17 entries") && text.contains("16 objectives"),
+            "{text}"
+        );
+        assert!(!text.contains("model expects"), "{text}");
+        assert!(Preference::new(&[1.0; 16]).is_ok());
         assert_eq!(
             Preference::new(&[0.5, f32::NAN]),
             Err(Error::PrefNonFinite { index: 1 })

@@ -68,9 +68,9 @@ pub(crate) fn decode(w: &Wire) -> Decoded {
     if dim == 0 || dim > MAX_PREF_DIM {
         return Decoded::Invalid(
             seq,
-            Error::PrefLength {
-                expected: MAX_PREF_DIM,
+            Error::PrefDimOutOfRange {
                 found: dim,
+                max: MAX_PREF_DIM,
             },
         );
     }
@@ -107,7 +107,7 @@ mod tests {
         bad[3] = 17;
         assert!(matches!(
             decode(&bad),
-            Decoded::Invalid(_, Error::PrefLength { found: 17, .. })
+            Decoded::Invalid(_, Error::PrefDimOutOfRange { found: 17, .. })
         ));
         let mut bad = w;
         bad[0] = 0;

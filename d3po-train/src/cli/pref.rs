@@ -75,6 +75,10 @@ fn parse_weights(text: &str) -> anyhow::Result<Vec<f32>> {
 
 fn set(service: &str, weights: &str, hold: bool) -> anyhow::Result<()> {
     let weights = parse_weights(weights)?;
+    // Checked before the service is opened, so a bad vector touches no shared
+    // memory; no model is involved, so a wrong length is judged against the
+    // channel's limit (d3po_infer::limits::MAX_PREF_DIM).
+    d3po_infer::Preference::new(&weights).context("invalid weights")?;
     let mut publisher =
         PrefPublisher::open(service).with_context(|| format!("opening service `{service}`"))?;
     let seq = publisher

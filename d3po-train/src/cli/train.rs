@@ -188,18 +188,23 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     };
     let cfg = trainer.cfg.clone();
     let seed = trainer.run.seed;
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    std::fs::create_dir_all(&out)
+        .with_context(|| format!("cannot create run directory {}", out.display()))?;
+    // The first files written: where an existing but unwritable directory shows.
+    let unwritable = || format!("cannot write to run directory {}", out.display());
     let resolved = serde_json::json!({ "env": args.env, "options": env_options, "seed": seed, "steps": args.steps, "config": cfg });
     std::fs::write(
         out.join("config.json"),
         serde_json::to_string_pretty(&resolved)?,
-    )?;
+    )
+    .with_context(unwritable)?;
     let log_file = std::fs::OpenOptions::new()
         .create(true)
         .append(args.resume.is_some())
         .write(true)
         .truncate(args.resume.is_none())
-        .open(out.join("metrics.jsonl"))?;
+        .open(out.join("metrics.jsonl"))
+        .with_context(unwritable)?;
     let mut log = std::io::BufWriter::new(log_file);
     let protocol = Protocol::paper(seed.wrapping_add(1_000_003));
     let (mut best_hv, mut next_eval) = (

@@ -12,6 +12,9 @@
 //! * values are decimal floats as Rust parses them (`1`, `-0.5`, `2e-3`);
 //!   `NaN` and `inf` parse but are rejected, as are empty fields.
 //!
+//! * a UTF-8 byte-order mark at the start (what spreadsheet programs write)
+//!   is dropped.
+//!
 //! Every error names the 1-based line, so a bad file is easy to fix.
 
 use std::fmt;
@@ -100,6 +103,7 @@ pub fn parse_front_csv(text: &str) -> Result<CsvFront, CsvError> {
     let mut points: Vec<Vec<f64>> = Vec::new();
     let mut width: Option<usize> = None;
     let mut first = true;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     for (i, raw) in text.lines().enumerate() {
         let line = i + 1;
         let trimmed = raw.trim();
@@ -156,6 +160,17 @@ mod tests {
         );
         assert_eq!(front.points, vec![vec![0.7, -1.0], vec![8.2, -3.0]]);
         assert_eq!(front.dim(), 2);
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_dropped() {
+        // Issue 17: "'\u{feff}1' is not a number".
+        let front = parse_front_csv("\u{feff}1,2\n2,1\n").unwrap();
+        assert_eq!(front.points, vec![vec![1.0, 2.0], vec![2.0, 1.0]]);
+        let named = parse_front_csv("\u{feff}treasure,time\n1,2\n").unwrap();
+        assert_eq!(named.header, Some(vec!["treasure".into(), "time".into()]));
+        // Only at the very start: elsewhere it is a stray character.
+        assert!(parse_front_csv("1,2\n\u{feff}2,1\n").is_err());
     }
 
     #[test]
