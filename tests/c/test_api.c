@@ -120,6 +120,8 @@ static void test_load_errors(const unsigned char *bytes, size_t len) {
     free(corrupt);
     CHECK_RC(d3po_policy_load_path(NULL, &p), D3PO_NULL_POINTER);
     CHECK_RC(d3po_policy_load_path("/nonexistent/model.d3po", &p), D3PO_IO);
+    /* No size to check: read up to one byte past the format's limit, then refused. */
+    CHECK_RC(d3po_policy_load_path("/dev/zero", &p), D3PO_MODEL_TOO_LARGE);
     CHECK_RC(d3po_policy_load_path("\xff\xfe.d3po", &p), D3PO_INVALID_UTF8);
     CHECK(p == sentinel);
 }
@@ -301,8 +303,9 @@ static void test_strings(const char *version) {
     CHECK(strcmp(d3po_version(), version) == 0);
     const int codes[] = {D3PO_OK, D3PO_NULL_POINTER, D3PO_MISALIGNED, D3PO_PANIC,
                          D3PO_INTERNAL, D3PO_INVALID_UTF8, D3PO_IO, D3PO_MODEL_INVALID,
-                         D3PO_MODEL_VERSION, D3PO_MODEL_CHECKSUM, D3PO_OBS_LENGTH,
-                         D3PO_OBS_NON_FINITE, D3PO_OUTPUT_LENGTH, D3PO_NON_FINITE_OUTPUT,
+                         D3PO_MODEL_VERSION, D3PO_MODEL_CHECKSUM, D3PO_MODEL_TOO_LARGE,
+                         D3PO_OBS_LENGTH, D3PO_OBS_NON_FINITE, D3PO_OUTPUT_LENGTH,
+                         D3PO_NON_FINITE_OUTPUT,
                          D3PO_PREF_LENGTH, D3PO_PREF_NON_FINITE, D3PO_PREF_NEGATIVE,
                          D3PO_PREF_ZERO, D3PO_IPC_SERVICE_NAME, D3PO_IPC_UNAVAILABLE,
                          D3PO_IPC_INCOMPATIBLE, D3PO_IPC_PUBLISHER_BUSY, D3PO_IPC_SLOT_HELD};
