@@ -203,13 +203,17 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let cfg = trainer.cfg.clone();
     let seed = trainer.run.seed;
     let protocol = Protocol::paper(seed.wrapping_add(1_000_003));
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    let stale = run_dir::remove_stale_tmp(&out)?;
+    std::fs::create_dir_all(&out)
+        .with_context(|| format!("cannot create run directory {}", out.display()))?;
+    // The first files written: where an existing but unwritable directory shows.
+    let unwritable = || format!("cannot write to run directory {}", out.display());
+    let stale = run_dir::remove_stale_tmp(&out).with_context(unwritable)?;
     let resolved = serde_json::json!({ "env": args.env, "options": env_options, "seed": seed, "steps": args.steps, "config": cfg });
     write_atomic(
         &out.join("config.json"),
         serde_json::to_string_pretty(&resolved)?.as_bytes(),
-    )?;
+    )
+    .with_context(unwritable)?;
     let log_path = out.join("metrics.jsonl");
     let best_path = out.join("best.d3po");
     if args.resume.is_some() {
@@ -246,7 +250,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         // A new run owns the directory: no best from an earlier run survives.
         restore_best(&best_path, None)?;
     }
-    let mut log = MetricsLog::open(&log_path, args.resume.is_none())?;
+    let mut log = MetricsLog::open(&log_path, args.resume.is_none()).with_context(unwritable)?;
     let mut next_eval = (trainer.steps / cfg.eval_every.max(1) + 1) * cfg.eval_every;
     let mut last_print = Instant::now();
     if !args.quiet {
