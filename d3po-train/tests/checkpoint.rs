@@ -11,6 +11,8 @@ use d3po_train::algo::trainer::{BestEval, Checkpoint, RunSpec, Trainer};
 use d3po_train::algo::{Config, Preset};
 use d3po_train::env::EnvOptions;
 use d3po_train::eval::policy_eval::Protocol;
+use rand::{Rng, RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde_json::{Value, json};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -294,23 +296,6 @@ fn non_finite_numbers_are_refused() {
     });
 }
 
-/// splitmix64: the test's own seeded stream.
-struct Stream(u64);
-
-impl Stream {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-}
-
 /// JSON pointers of every array and every scalar outside an array.
 fn targets(v: &Value, at: String, arrays: &mut Vec<String>, scalars: &mut Vec<String>) {
     match v {
@@ -333,9 +318,9 @@ fn targets(v: &Value, at: String, arrays: &mut Vec<String>, scalars: &mut Vec<St
 }
 
 /// A replacement number: small, boundary, huge, negative, fractional or another type.
-fn odd_value(s: &mut Stream, old: &Value) -> Value {
+fn odd_value(s: &mut ChaCha8Rng, old: &Value) -> Value {
     let old_num = old.as_f64().unwrap_or(1.0);
-    match s.below(10) {
+    match s.random_range(0..10) {
         0 => json!(0),
         1 => json!(-1),
         2 => json!(1_000_000_000u64),
@@ -350,9 +335,9 @@ fn odd_value(s: &mut Stream, old: &Value) -> Value {
 }
 
 /// One random mutation of `v`, described.
-fn mutate(s: &mut Stream, v: &mut Value, arrays: &[String], scalars: &[String]) -> String {
-    if s.below(4) == 0 {
-        let p = &scalars[s.below(scalars.len())];
+fn mutate(s: &mut ChaCha8Rng, v: &mut Value, arrays: &[String], scalars: &[String]) -> String {
+    if s.random_range(0..4) == 0 {
+        let p = &scalars[s.random_range(0..scalars.len().max(1))];
         let old = v.pointer(p).cloned().unwrap_or(Value::Null);
         let new = odd_value(s, &old);
         let desc = format!("{p}: {old} → {new}");
@@ -361,9 +346,9 @@ fn mutate(s: &mut Stream, v: &mut Value, arrays: &[String], scalars: &[String]) 
         }
         return desc;
     }
-    let p = &arrays[s.below(arrays.len())];
-    let choice = s.below(5);
-    let r = s.next();
+    let p = &arrays[s.random_range(0..arrays.len().max(1))];
+    let choice = s.random_range(0..5);
+    let r = s.next_u64();
     let Some(a) = v.pointer_mut(p).and_then(Value::as_array_mut) else {
         return format!("{p}: gone");
     };
@@ -407,11 +392,11 @@ fn random_mutations_never_panic() {
     let base = valid_checkpoint_with_best();
     let (mut arrays, mut scalars) = (Vec::new(), Vec::new());
     targets(&base, String::new(), &mut arrays, &mut scalars);
-    let mut s = Stream(17);
+    let mut s = ChaCha8Rng::seed_from_u64(17);
     let (mut accepted, mut refused) = (0, 0);
     for case in 0..3000 {
         let mut v = base.clone();
-        let descs: Vec<String> = (0..1 + s.below(3))
+        let descs: Vec<String> = (0..1 + s.random_range(0..3))
             .map(|_| mutate(&mut s, &mut v, &arrays, &scalars))
             .collect();
         let bytes = serde_json::to_vec(&v).unwrap();
@@ -423,7 +408,7 @@ fn random_mutations_never_panic() {
     }
     let text = serde_json::to_vec(&base).unwrap();
     for case in 0..300 {
-        let cut = s.below(text.len());
+        let cut = s.random_range(0..text.len().max(1));
         match try_resume(&text[..cut]) {
             Ok(Outcome::Refused(_)) => refused += 1,
             Ok(Outcome::Accepted) => panic!("truncation {case} at {cut} accepted"),

@@ -19,6 +19,8 @@
 //! Tiny settings (2 envs × 32 steps, 8-wide networks, an evaluation and a
 //! checkpoint every update, 2 preferences) keep it to a few seconds.
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -45,23 +47,6 @@ fn bin() -> Command {
         std::env::var_os("D3PO_TRAIN_BIN")
             .unwrap_or_else(|| env!("CARGO_BIN_EXE_d3po-train").into()),
     )
-}
-
-/// splitmix64: the test's own seeded stream of kill moments.
-struct Stream(u64);
-
-impl Stream {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
 }
 
 /// Starts `train` (fresh, or `--resume`) for `steps` in total, stderr to `log`.
@@ -91,20 +76,20 @@ fn lines_of(out: &Path) -> usize {
 /// Waits for a random moment: either a random time, or until the log has
 /// grown by a random number of lines and then a random time more (so that
 /// kills land in training, evaluations and writes, not only in start-up).
-fn wait_for_a_moment(s: &mut Stream, child: &mut Child, out: &Path) {
+fn wait_for_a_moment(s: &mut ChaCha8Rng, child: &mut Child, out: &Path) {
     let deadline = Instant::now() + Duration::from_secs(60);
-    if s.below(2) == 0 {
-        std::thread::sleep(Duration::from_millis(s.below(400)));
+    if s.random_range(0..2u64) == 0 {
+        std::thread::sleep(Duration::from_millis(s.random_range(0..400u64)));
         return;
     }
-    let target = lines_of(out) + 1 + s.below(3) as usize;
+    let target = lines_of(out) + 1 + s.random_range(0..3u64) as usize;
     while lines_of(out) < target && Instant::now() < deadline {
         if child.try_wait().unwrap().is_some() {
             return;
         }
         std::thread::sleep(Duration::from_millis(2));
     }
-    std::thread::sleep(Duration::from_millis(s.below(30)));
+    std::thread::sleep(Duration::from_millis(s.random_range(0..30u64)));
 }
 
 /// One log line's update number and evaluation HV.
@@ -287,7 +272,7 @@ fn sigkill_at_random_moments_never_damages_the_run_directory() {
     let _ = std::fs::remove_dir_all(&out);
     let stderr_log =
         std::env::temp_dir().join(format!("d3po-kill-loop-{}.stderr", std::process::id()));
-    let mut s = Stream(2026);
+    let mut s = ChaCha8Rng::seed_from_u64(2026);
     let mut prev = Committed::default();
     let mut killed_after_start = 0;
     for kill in 0..KILLS {
