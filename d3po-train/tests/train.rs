@@ -39,6 +39,15 @@ fn per_seed<T: Send>(seeds: &[u64], f: impl Fn(u64) -> T + Sync) -> Vec<T> {
     })
 }
 
+/// HV of the trainer's current policy: 32 energy ω × 1 episode, paper protocol.
+fn hv_32(t: &Trainer) -> f64 {
+    t.evaluate(&Protocol::paper(99), 32, 1)
+        .unwrap()
+        .metrics
+        .hv
+        .value
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
@@ -66,11 +75,7 @@ fn deep_sea_treasure_learns_most_of_the_front() {
             default_config("deep-sea-treasure-v0"),
         );
         train(&mut t, 20_480);
-        t.evaluate(&Protocol::paper(99), 32, 1)
-            .unwrap()
-            .metrics
-            .hv
-            .value
+        hv_32(&t)
     });
     assert!(
         median(hvs.clone()) >= 0.9 * best,
@@ -92,11 +97,7 @@ fn fruit_tree_front_beats_any_single_leaf() {
     let hvs = per_seed(&[1, 2, 3], |seed| {
         let mut t = trainer("fruit-tree-v0", seed, default_config("fruit-tree-v0"));
         train(&mut t, 40_960);
-        t.evaluate(&Protocol::paper(99), 32, 1)
-            .unwrap()
-            .metrics
-            .hv
-            .value
+        hv_32(&t)
     });
     let m = median(hvs.clone());
     assert!(
@@ -302,11 +303,7 @@ fn every_ablation_learns_an_omega_dependent_front() {
             cfg.div_lambda = div;
             let mut t = trainer("fruit-tree-v0", seed, cfg);
             train(&mut t, 40_960);
-            t.evaluate(&Protocol::paper(99), 32, 1)
-                .unwrap()
-                .metrics
-                .hv
-                .value
+            hv_32(&t)
         });
         assert!(
             median(hvs.clone()) > one_leaf,
