@@ -199,6 +199,19 @@ fn unknown_ids_and_bad_kwargs_are_clear_errors() {
         Err(e) => panic!("wrong error: {e}"),
         Ok(_) => panic!("made an unknown env"),
     }
+    // Gymnasium's "module:Env-v0": a module that is not importable is named,
+    // with where Python looks for it (not the set-up hint: the venv is fine).
+    match make("gym:surely_no_such_module:Env-v0", EnvOptions::new()) {
+        Err(EnvError::NoPythonEnv { reason, .. }) => {
+            assert!(
+                reason.contains("surely_no_such_module") && reason.contains("PYTHONPATH"),
+                "{reason}"
+            );
+            assert!(!reason.contains("setup-python.sh"), "{reason}");
+        }
+        Err(e) => panic!("wrong error: {e}"),
+        Ok(_) => panic!("made an env from a missing module"),
+    }
     let err = make(
         "gym:deep-sea-treasure-v0",
         EnvOptions::new().with("not_a_kwarg", 3),

@@ -1,12 +1,15 @@
 //! `d3po-train` through the Python bridge, end to end: a training smoke test,
 //! a worker killed mid-training (reported, checkpoint saved, non-zero exit,
-//! nothing left running, resumable), and the set-up errors. The Python env
-//! comes from [`common::python_env`].
+//! nothing left running, resumable), an env that raises or hangs inside
+//! `step` (`tests/data/python/d3po_fault_envs.py`), a trainer killed while a
+//! worker hangs, the venv removed mid-run, and the set-up errors. The Python
+//! env comes from [`common::python_env`].
 
 mod common;
 
+use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::{Child, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
 fn bin() -> Command {
@@ -218,4 +221,294 @@ fn missing_python_or_packages_say_what_to_install() {
         "{text}"
     );
     let _ = std::fs::remove_dir_all(&venv);
+}
+
+/// The misbehaving env, registered by a module on PYTHONPATH (Gymnasium's
+/// "module:Env-v0" form).
+const FAULT_ENV: &str = "gym:d3po_fault_envs:D3poFault-v0";
+
+fn fault_env_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/python")
+}
+
+/// Starts `train` on the fault env with `fault` striking after 400 steps of
+/// an env instance. 4 envs × 128 steps per update on 2 workers: each instance
+/// steps 128 times per update, so the fault strikes in update 4, after 3
+/// complete updates (1,536 steps).
+fn start_fault_run(out: &Path, fault: &str, extra: &[&str], python: Option<&Path>) -> Child {
+    let mut cmd = bin();
+    cmd.args([
+        "train", "--env", FAULT_ENV, "--steps", "100000", "--seed", "3",
+    ])
+    .args([
+        "--quiet",
+        "--set",
+        "num_envs=4",
+        "--set",
+        "rollout_steps=128",
+    ])
+    .args(["--option", "bridge_workers=2", "--option", "after=400"])
+    .args(["--option", &format!("fault={fault}")])
+    .args(extra)
+    .arg("--out")
+    .arg(out)
+    .env("PYTHONPATH", fault_env_dir())
+    .stdout(Stdio::null())
+    .stderr(Stdio::piped());
+    if let Some(python) = python {
+        cmd.env("D3PO_PYTHON", python);
+    }
+    cmd.spawn().unwrap()
+}
+
+fn log_lines(out: &Path) -> usize {
+    std::fs::read_to_string(out.join("metrics.jsonl"))
+        .map(|t| t.lines().count())
+        .unwrap_or(0)
+}
+
+/// Waits (bounded) until the run has logged `lines` updates with both workers
+/// up; returns the workers' pids.
+fn wait_for_updates(child: &mut Child, out: &Path, lines: usize) -> Vec<u32> {
+    let started = Instant::now();
+    loop {
+        let workers = worker_children(child.id());
+        if log_lines(out) >= lines && workers.len() == 2 {
+            return workers;
+        }
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("trainer ended early ({status}): {}", stderr_of(child));
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(120),
+            "no training progress"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn stderr_of(child: &mut Child) -> String {
+    let mut s = String::new();
+    if let Some(mut e) = child.stderr.take() {
+        e.read_to_string(&mut s).unwrap();
+    }
+    s
+}
+
+/// Waits for the trainer to end (bounded, so a regression fails rather than
+/// hangs the suite) and returns its status and stderr.
+fn wait_for_exit(child: &mut Child, limit: Duration) -> (ExitStatus, String) {
+    let started = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return (status, stderr_of(child));
+        }
+        if started.elapsed() > limit {
+            let _ = child.kill();
+            panic!(
+                "trainer still running after {limit:?}: {}",
+                stderr_of(child)
+            );
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// A process that is gone or a zombie (its parent has not reaped it yet).
+fn process_alive(pid: u32) -> bool {
+    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
+        Ok(stat) => !stat.contains(") Z "),
+        Err(_) => false,
+    }
+}
+
+/// The run stopped after 3 complete updates and saved that state.
+fn assert_stopped_after_update_3(out: &Path, stderr: &str) {
+    assert!(
+        stderr.contains("after update 3 (step 1536)") && stderr.contains("--resume"),
+        "{stderr}"
+    );
+    let ckpt: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
+    assert_eq!(ckpt["steps"], 1536, "checkpoint");
+    assert_eq!(ckpt["updates"], 3, "checkpoint");
+    assert_eq!(log_lines(out), 3, "metrics.jsonl");
+}
+
+#[test]
+fn an_exception_in_step_stops_the_run_with_its_traceback_and_a_checkpoint() {
+    common::python_env();
+    let out = tmp_dir("raise");
+    // The env also starts a process of its own, which must end with the run.
+    let pid_file = tmp_dir("raise-children");
+    let child_option = format!("child_pid_file={}", pid_file.display());
+    let mut child = start_fault_run(&out, "raise", &["--option", &child_option], None);
+    let workers = wait_for_updates(&mut child, &out, 1);
+    let (status, stderr) = wait_for_exit(&mut child, Duration::from_secs(120));
+    assert!(!status.success());
+    assert!(
+        stderr.contains("worker 0 failed in step")
+            && stderr.contains("Traceback")
+            && stderr.contains("d3po_fault_envs.py")
+            && stderr.contains("RuntimeError: injected fault after 400 steps"),
+        "{stderr}"
+    );
+    assert_stopped_after_update_3(&out, &stderr);
+    for pid in workers {
+        assert!(
+            !Path::new(&format!("/proc/{pid}")).exists(),
+            "worker {pid} left behind"
+        );
+    }
+    assert_env_children_gone(&pid_file);
+}
+
+/// The processes the fault env started (one per env instance, pids in
+/// `pid_file`) are gone or zombies (orphans re-parented to an init that
+/// does not reap are zombies too; they hold no resources but a pid).
+fn assert_env_children_gone(pid_file: &Path) {
+    let pids: Vec<u32> = std::fs::read_to_string(pid_file)
+        .unwrap()
+        .lines()
+        .map(|l| l.parse().unwrap())
+        .collect();
+    // 4 training envs, plus any evaluation envs.
+    assert!(pids.len() >= 4, "{pids:?}");
+    let started = Instant::now();
+    while pids.iter().any(|&p| process_alive(p)) {
+        assert!(
+            started.elapsed() < Duration::from_secs(20),
+            "env child processes outlived the run: {:?}",
+            pids.iter()
+                .filter(|&&p| process_alive(p))
+                .collect::<Vec<_>>()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let _ = std::fs::remove_file(pid_file);
+}
+
+#[test]
+fn a_hanging_step_is_reported_after_the_timeout_with_where_it_hung() {
+    common::python_env();
+    // "hang" sleeps (the GIL is free), "spin" loops in Python (it is not).
+    for fault in ["hang", "spin"] {
+        let out = tmp_dir(fault);
+        let mut child = start_fault_run(&out, fault, &["--option", "bridge_timeout=2"], None);
+        let workers = wait_for_updates(&mut child, &out, 1);
+        let (status, stderr) = wait_for_exit(&mut child, Duration::from_secs(120));
+        assert!(!status.success(), "{fault}");
+        assert!(
+            stderr.contains("worker 0 did not answer step within 2.0 s")
+                && stderr.contains("it was killed"),
+            "{fault}: {stderr}"
+        );
+        // The worker's stack, printed on the trainer's request: the line of
+        // the env that never returned.
+        assert!(
+            stderr.contains("d3po_fault_envs.py") && stderr.contains("in misbehave"),
+            "{fault}: {stderr}"
+        );
+        assert_stopped_after_update_3(&out, &stderr);
+        for pid in workers {
+            assert!(
+                !Path::new(&format!("/proc/{pid}")).exists(),
+                "{fault}: worker {pid} left"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_trainer_killed_while_a_worker_hangs_leaves_no_orphan() {
+    common::python_env();
+    let out = tmp_dir("orphan");
+    let pid_file = tmp_dir("orphan-children");
+    let child_option = format!("child_pid_file={}", pid_file.display());
+    // A timeout far beyond the test: only the workers' own watchdog can end
+    // the hung one once its trainer is gone.
+    let mut child = start_fault_run(
+        &out,
+        "hang",
+        &["--option", "bridge_timeout=3000", "--option", &child_option],
+        None,
+    );
+    let workers = wait_for_updates(&mut child, &out, 3);
+    // Update 4's rollout reaches the hang within a few vector steps.
+    std::thread::sleep(Duration::from_millis(500));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let started = Instant::now();
+    while workers.iter().any(|&pid| process_alive(pid)) {
+        assert!(
+            started.elapsed() < Duration::from_secs(20),
+            "workers {:?} outlived their trainer",
+            workers
+                .iter()
+                .filter(|&&p| process_alive(p))
+                .collect::<Vec<_>>()
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    assert_env_children_gone(&pid_file);
+    // The run is resumable from what the killed trainer last committed.
+    let ckpt: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
+    assert!(ckpt["steps"].as_u64().is_some(), "{ckpt}");
+}
+
+#[test]
+fn a_venv_removed_mid_run_is_reported_with_a_checkpoint() {
+    common::python_env();
+    // A venv of its own, seeing the bridge's packages through a .pth file,
+    // so removing it does not disturb the other tests.
+    let venv = tmp_dir("doomed-venv");
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv/bin/python");
+    let made = Command::new(&base)
+        .args(["-m", "venv", "--without-pip"])
+        .arg(&venv)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let paths = Command::new(&base)
+        .args(["-c", "import site, sys; print(site.getsitepackages()[0]); print(f'{sys.version_info[0]}.{sys.version_info[1]}')"])
+        .output()
+        .unwrap();
+    let paths = String::from_utf8(paths.stdout).unwrap();
+    let mut lines = paths.lines();
+    let (site, version) = (lines.next().unwrap(), lines.next().unwrap());
+    std::fs::write(
+        venv.join(format!("lib/python{version}/site-packages/bridge.pth")),
+        format!("{site}\n"),
+    )
+    .unwrap();
+    let python = venv.join("bin/python");
+    // Evaluations start fresh workers: the one after the venv is gone fails.
+    let out = tmp_dir("venv-gone");
+    let mut child = start_fault_run(
+        &out,
+        "none",
+        &["--set", "eval_every=1024", "--set", "eval_prefs=2"],
+        Some(&python),
+    );
+    wait_for_updates(&mut child, &out, 1);
+    std::fs::remove_dir_all(&venv).unwrap();
+    let (status, stderr) = wait_for_exit(&mut child, Duration::from_secs(120));
+    assert!(!status.success());
+    assert!(
+        stderr.contains("evaluating after update")
+            && stderr.contains(&format!("D3PO_PYTHON={}", python.display()))
+            && stderr.contains("--resume"),
+        "{stderr}"
+    );
+    // The state saved is a committed one: before the update whose evaluation failed.
+    let ckpt: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
+    let updates = ckpt["updates"].as_u64().unwrap();
+    assert!(
+        stderr.contains(&format!("after update {updates} ")),
+        "{stderr}"
+    );
+    assert_eq!(log_lines(&out) as u64, updates, "metrics.jsonl");
+    assert!(worker_children(child.id()).is_empty());
 }

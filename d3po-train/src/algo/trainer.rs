@@ -234,7 +234,7 @@ impl Trainer {
             };
             self.venv
                 .step(batch)
-                .with_context(|| format!("stepping {}", self.spec.id))?;
+                .context("stepping the training envs")?;
             self.steps += n as u64;
             let mut reward = self.venv.rewards().to_vec();
             if let Some(k) = reward.iter().position(|r| !r.is_finite()) {

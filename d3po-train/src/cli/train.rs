@@ -273,9 +273,29 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     if args.resume.is_none() {
         save_checkpoint(&out, &last_good)?;
     }
+    // What a failed update or evaluation (an env worker that died, hung or
+    // raised; a Python that went missing) reports: where the run stopped
+    // and how to continue from the last good state, saved first.
+    let stopped = |e: anyhow::Error, steps: u64, last_good: &Checkpoint| -> anyhow::Error {
+        if let Err(save) = save_checkpoint(&out, last_good) {
+            return e.context(format!(
+                "training stopped at step {steps}; saving the checkpoint failed too: {save:#}"
+            ));
+        }
+        e.context(format!(
+            "training stopped at step {steps}; {} holds the state after update {} (step {}): \
+             continue with --resume {}",
+            out.join("checkpoint.json").display(),
+            last_good.updates,
+            last_good.steps,
+            out.display()
+        ))
+    };
     if cfg.eval_every > 0 && trainer.updates == 0 {
         // The untrained policy, the baseline the run should beat.
-        let initial = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
+        let initial = trainer
+            .evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)
+            .map_err(|e| stopped(e.context("evaluating the untrained policy"), 0, &last_good))?;
         write_atomic(
             &out.join("eval_initial.json"),
             serde_json::to_string_pretty(&initial)?.as_bytes(),
@@ -294,27 +314,22 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     // the log carries that evaluation like the periodic ones.
     let mut final_report = None;
     while trainer.steps < args.steps {
-        let mut line = match trainer.iterate() {
-            Ok(line) => line,
-            Err(e) => {
-                save_checkpoint(&out, &last_good)?;
-                return Err(e.context(format!(
-                    "training stopped at step {}; {} holds the state after update {} (step {}): \
-                     continue with --resume {}",
-                    trainer.steps,
-                    out.join("checkpoint.json").display(),
-                    last_good.updates,
-                    last_good.steps,
-                    out.display()
-                )));
-            }
-        };
+        let mut line = trainer
+            .iterate()
+            .map_err(|e| stopped(e, trainer.steps, &last_good))?;
         let last = trainer.steps >= args.steps;
         if last || (cfg.eval_every > 0 && trainer.steps >= next_eval) {
             if !last {
                 next_eval += cfg.eval_every;
             }
-            let report = trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?;
+            // A failed evaluation leaves this update uncommitted: the resumed
+            // run redoes it (deterministically) and evaluates again.
+            let report = trainer
+                .evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)
+                .map_err(|e| {
+                    let e = e.context(format!("evaluating after update {}", trainer.updates));
+                    stopped(e, trainer.steps, &last_good)
+                })?;
             let hv = report.metrics.hv.value;
             line.eval_hv = Some(hv);
             line.eval_eu = Some(report.metrics.eu);

@@ -25,9 +25,14 @@
 //! bridge; every other option is a `gym.make` keyword argument (JSON literals
 //! keep their type: `xml_file="…"`, `forward_reward_weight=2`).
 //!
+//! Ids `module:Env-v0` (after the prefix) import `module` first, so user
+//! code can register envs (Gymnasium's own convention).
+//!
 //! Faults: a worker that dies, hangs past the timeout or raises is reported
-//! with its traceback (from its stderr log) and the env becomes unusable;
-//! dropping the env kills and reaps every worker.
+//! with its traceback (from its stderr log; a hung one is asked for its
+//! stack first) and the env becomes unusable; dropping the env kills and
+//! reaps every worker and its process group; a worker whose trainer died
+//! ends itself (`process.rs`, `worker.py`).
 
 mod pool;
 mod process;

@@ -101,6 +101,16 @@ fn fault(id: &str, worker: usize, what: &str, f: WorkerFault) -> EnvError {
         WorkerFault::Python(tb) => {
             if tb.lines().rev().any(|l| l.contains("UNKNOWN_ID ")) {
                 return no_python_env(id, "Gymnasium / MO-Gymnasium do not register it".into());
+            } else if let Some(line) = tb.lines().rev().find(|l| l.contains("UNKNOWN_MODULE ")) {
+                let why = line.split_once("UNKNOWN_MODULE ").map_or(line, |(_, w)| w);
+                return no_python_env(
+                    id,
+                    format!(
+                        "the module before ':' cannot be imported ({}); put the directory \
+                         that holds it on PYTHONPATH",
+                        why.trim_end_matches(['"', '\'', ' '])
+                    ),
+                );
             } else if tb.contains("ModuleNotFoundError") || tb.contains("ImportError") {
                 let last = tb.lines().last().unwrap_or_default();
                 return no_python_env(
@@ -114,10 +124,15 @@ fn fault(id: &str, worker: usize, what: &str, f: WorkerFault) -> EnvError {
         WorkerFault::Died(tail) => {
             format!("{id}: Python worker {worker} died during {what}\n{tail}")
         }
-        WorkerFault::Timeout(t) => format!(
+        WorkerFault::Timeout(t, stacks) => format!(
             "{id}: Python worker {worker} did not answer {what} within {:.1} s (hung?); \
-             raise bridge_timeout=SECONDS if the env is that slow",
-            t.as_secs_f64()
+             raise bridge_timeout=SECONDS if the env is that slow; it was killed. {}",
+            t.as_secs_f64(),
+            if stacks.is_empty() {
+                "It printed no stack when asked (stopped, or stuck outside Python).".to_string()
+            } else {
+                format!("Where it was (its stderr):\n{stacks}")
+            }
         ),
         WorkerFault::Io(e) => format!("{id}: pipe to Python worker {worker} failed in {what}: {e}"),
     })

@@ -3,7 +3,16 @@
 //!
 //! The worker's stderr goes to a log file rather than a pipe: Gymnasium warns
 //! freely, and an undrained stderr pipe would eventually block the worker.
-//! When the worker fails, the log's tail (its traceback) is quoted in the error.
+//! When the worker fails, the log's tail (its traceback) is quoted in the error;
+//! a worker that misses its deadline is first asked (SIGUSR1, Python's
+//! `faulthandler`) to print every thread's stack there, so a hang is reported
+//! with where it hung.
+//!
+//! Each worker leads its own process group: a Ctrl-C at the terminal reaches
+//! the trainer only (which then ends its workers), and the end of a worker
+//! kills the whole group, so processes an env started are not left behind
+//! either. A trainer killed outright cannot clean up; the worker notices its
+//! parent is gone and exits (worker.py's watchdog).
 //!
 //! Reading an answer first spins on a non-blocking read for a short budget
 //! and only then blocks in `poll`. On a VM, waking a process that sleeps on
@@ -13,6 +22,7 @@
 
 use std::fs::File;
 use std::io::{Read, Write};
+use std::os::unix::process::CommandExt;
 use std::path::PathBuf;
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -31,8 +41,9 @@ pub enum WorkerFault {
     Python(String),
     /// The worker exited or closed its pipe; the text is its stderr tail.
     Died(String),
-    /// No complete answer within the deadline.
-    Timeout(Duration),
+    /// No complete answer within the deadline; the text is the stacks the
+    /// worker printed when asked (empty if it could not).
+    Timeout(Duration, String),
     /// The pipe itself failed.
     Io(std::io::Error),
 }
@@ -67,6 +78,7 @@ impl Worker {
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::from(log))
+            .process_group(0)
             .spawn()?;
         let (Some(stdin), Some(stdout)) = (child.stdin.take(), child.stdout.take()) else {
             let _ = child.kill();
@@ -97,9 +109,38 @@ impl Worker {
 
     /// The last ~4 KB of the worker's stderr.
     pub fn stderr_tail(&self) -> String {
+        self.stderr_since(0)
+    }
+
+    /// The last ~4 KB of what the worker wrote to stderr after byte `from`.
+    fn stderr_since(&self, from: usize) -> String {
         let text = std::fs::read(&self.log_path).unwrap_or_default();
-        let start = text.len().saturating_sub(4096);
+        let start = text.len().saturating_sub(4096).max(from.min(text.len()));
         String::from_utf8_lossy(&text[start..]).trim().to_string()
+    }
+
+    /// Asks a worker that missed its deadline where it is: SIGUSR1 makes
+    /// `faulthandler` write every thread's stack to stderr. Waits until the
+    /// log stops growing (at most ~1 s) and returns what was added.
+    fn stacks(&self) -> String {
+        let before = std::fs::metadata(&self.log_path).map_or(0, |m| m.len());
+        let Some(pid) = rustix::process::Pid::from_raw(self.child.id() as i32) else {
+            return String::new();
+        };
+        if rustix::process::kill_process(pid, rustix::process::Signal::USR1).is_err() {
+            return String::new();
+        }
+        let deadline = Instant::now() + Duration::from_secs(1);
+        let mut size = before;
+        while Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(50));
+            let now = std::fs::metadata(&self.log_path).map_or(size, |m| m.len());
+            if now > before && now == size {
+                break;
+            }
+            size = now;
+        }
+        self.stderr_since(before as usize)
     }
 
     /// Sends one request frame.
@@ -123,8 +164,9 @@ impl Worker {
                 _ => break None,
             }
         };
+        // ExitStatus prints as "exit status: 7" or "signal: 9 (SIGKILL)".
         let status = status.map_or("still running".into(), |s| s.to_string());
-        WorkerFault::Died(format!("exit status: {status}\n{}", self.stderr_tail()))
+        WorkerFault::Died(format!("{status}\n{}", self.stderr_tail()))
     }
 
     /// Reads an answer: the status byte, then `len` payload bytes into `buf`
@@ -186,7 +228,7 @@ impl Worker {
     /// Blocks until the pipe has data (or was closed), at most `left`.
     fn wait_readable(&self, left: Duration) -> Result<(), WorkerFault> {
         if left.is_zero() {
-            return Err(WorkerFault::Timeout(self.timeout));
+            return Err(WorkerFault::Timeout(self.timeout, self.stacks()));
         }
         let ts = Timespec {
             tv_sec: left.as_secs() as _,
@@ -208,15 +250,23 @@ impl Drop for Worker {
         let _ = self.stdin.write_all(b"Q");
         let _ = self.stdin.flush();
         let deadline = Instant::now() + Duration::from_millis(200);
-        while Instant::now() < deadline {
-            if let Ok(Some(_)) = self.child.try_wait() {
-                let _ = std::fs::remove_file(&self.log_path);
-                return;
+        let mut exited = false;
+        while Instant::now() < deadline && !exited {
+            exited = matches!(self.child.try_wait(), Ok(Some(_)));
+            if !exited {
+                std::thread::sleep(Duration::from_millis(2));
             }
-            std::thread::sleep(Duration::from_millis(2));
         }
-        let _ = self.child.kill();
-        let _ = self.child.wait();
+        if !exited {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+        // Whatever the env started in the worker's group goes too (the
+        // kernel does not hand a group id to a new process while a member
+        // of the group lives).
+        if let Some(group) = rustix::process::Pid::from_raw(self.child.id() as i32) {
+            let _ = rustix::process::kill_process_group(group, rustix::process::Signal::KILL);
+        }
         let _ = std::fs::remove_file(&self.log_path);
     }
 }

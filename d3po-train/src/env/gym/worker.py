@@ -12,13 +12,27 @@ spin_us microseconds before it blocks: waking a sleeping process on another
 arrives within a few microseconds of the answer.
 Every reply starts with a status byte: 0 = ok, 1 = error followed by
 u32 length + UTF-8 text (a Python traceback).
+
+Ids of the form "module:Env-v0" import `module` first (Gymnasium's own
+convention for envs registered by user code); `module` must be importable,
+e.g. through PYTHONPATH.
+
+Faults: SIGUSR1 dumps every thread's stack to stderr (the trainer sends it to
+a worker that missed its deadline, so the report shows where it hung); and a
+watchdog thread ends the worker when the trainer is gone (killed without the
+chance to close the pipe, while the worker was busy in a step that never
+returns), so no orphan outlives it.
 """
 
+import faulthandler
+import importlib
 import json
 import os
 import select
+import signal
 import struct
 import sys
+import threading
 import time
 import traceback
 
@@ -55,6 +69,39 @@ class Requests:
             if k == 0:
                 raise EOFError("trainer closed the pipe")
             got += k
+
+
+def exit_when_orphaned(parent, period=0.25):
+    """Ends the process once its parent (the trainer) has died: the kernel
+    re-parents an orphan, so a changed parent id means the trainer is gone.
+    A daemon thread, so it also runs while the main thread is stuck in a step
+    (pure-Python loops and sleeps give it the GIL). Also ends what the envs
+started in the worker's process group."""
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(period)
+        # The whole group: the worker leads it, and processes its envs
+        # started (simulators) are in it too.
+        os.killpg(os.getpgid(0), signal.SIGKILL)
+        os._exit(3)
+
+    threading.Thread(target=watch, name="d3po-orphan-watchdog", daemon=True).start()
+
+
+def import_env_module(env_id):
+    """For "module:Env-v0", imports `module` (which registers the env) and
+    returns "Env-v0"; a plain id is returned unchanged."""
+    if ":" not in env_id:
+        return env_id
+    module, name = env_id.split(":", 1)
+    try:
+        importlib.import_module(module)
+    except ModuleNotFoundError as e:
+        if e.name == module.split(".")[0] or e.name == module:
+            raise KeyError(f"UNKNOWN_MODULE {module}: {e}") from e
+        raise
+    return name
 
 
 def floats(values):
@@ -124,6 +171,8 @@ def main():
     out = sys.stdout.buffer
     # Nothing else may write to the frame pipe: Python-level prints go to stderr.
     sys.stdout = sys.stderr
+    exit_when_orphaned(os.getppid())
+    faulthandler.register(signal.SIGUSR1, file=sys.stderr, all_threads=True)
     try:
         cfg = json.loads(sys.argv[1])
         env_id, count, autoreset = cfg["id"], int(cfg["count"]), bool(cfg["autoreset"])
@@ -135,9 +184,10 @@ def main():
             import mo_gymnasium  # noqa: F401  (registers the MO environments)
         except ImportError:
             pass
-        if env_id not in gym.registry:
+        registered = import_env_module(env_id)
+        if registered not in gym.registry:
             raise KeyError(f"UNKNOWN_ID {env_id}")
-        envs = [gym.make(env_id, **cfg["kwargs"]) for _ in range(count)]
+        envs = [gym.make(registered, **cfg["kwargs"]) for _ in range(count)]
         hello = describe(envs[0], env_id)
     except Exception:
         send_error(out, traceback.format_exc())
