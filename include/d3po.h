@@ -42,7 +42,8 @@ typedef enum {
   D3PO_OUTPUT_LENGTH = 22,
   // The network produced NaN or infinity.
   D3PO_NON_FINITE_OUTPUT = 23,
-  // The preference length differs from the model's preference dimension.
+  // The preference length differs from the model's preference dimension,
+  // or (where no model is involved, e.g. publishing) is 0 or above 16.
   D3PO_PREF_LENGTH = 30,
   // A preference entry is NaN or infinite.
   D3PO_PREF_NON_FINITE = 31,

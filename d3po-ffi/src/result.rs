@@ -41,7 +41,8 @@ pub enum d3po_result {
     D3PO_OUTPUT_LENGTH = 22,
     /// The network produced NaN or infinity.
     D3PO_NON_FINITE_OUTPUT = 23,
-    /// The preference length differs from the model's preference dimension.
+    /// The preference length differs from the model's preference dimension,
+    /// or (where no model is involved, e.g. publishing) is 0 or above 16.
     D3PO_PREF_LENGTH = 30,
     /// A preference entry is NaN or infinite.
     D3PO_PREF_NON_FINITE = 31,
@@ -119,7 +120,9 @@ impl d3po_result {
             D3PO_OBS_NON_FINITE => c"observation entry is NaN or infinite",
             D3PO_OUTPUT_LENGTH => c"output buffer length differs from what the call writes",
             D3PO_NON_FINITE_OUTPUT => c"policy output is NaN or infinite",
-            D3PO_PREF_LENGTH => c"preference length differs from the model's",
+            D3PO_PREF_LENGTH => {
+                c"preference length differs from the model's, or is 0 or above 16 (the most objectives)"
+            }
             D3PO_PREF_NON_FINITE => c"preference entry is NaN or infinite",
             D3PO_PREF_NEGATIVE => c"preference entry is negative",
             D3PO_PREF_ZERO => c"preference is all zeros",
@@ -217,7 +220,7 @@ mod tests {
     }
 
     #[test]
-    fn the_size_limit_in_the_messages_is_the_formats() {
+    fn the_limits_in_the_messages_are_the_formats() {
         let limit = d3po_infer::limits::MAX_FILE_LEN.to_string();
         assert!(
             D3PO_MODEL_TOO_LARGE
@@ -231,6 +234,11 @@ mod tests {
             header.contains(&format!("{limit} bytes")),
             "d3po.h states the limit"
         );
+        // A publisher has no model: its length error must say the range too.
+        let most = format!("above {}", d3po_infer::limits::MAX_PREF_DIM);
+        let message = D3PO_PREF_LENGTH.message().to_str().unwrap();
+        assert!(message.contains(&most), "{message}");
+        assert!(header.contains(&most), "d3po.h states the range");
     }
 
     #[test]
