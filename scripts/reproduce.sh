@@ -17,6 +17,9 @@
 # reproduction is continued by running the same command again (a half-trained
 # seed is trained again from the start). Summarise with
 #   python3 scripts/summarize_runs.py OUT_DIR
+# The plots of all seeds go to OUT_DIR: curves.svg (learning curves, mean ±
+# std across seeds), front_paper.svg (every seed's front and the untrained
+# policy's) and front_authors.svg.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ $# -lt 3 ]]; then
@@ -55,4 +58,10 @@ one_seed() {
 export -f one_seed
 export out env_id steps bin
 printf '%s\n' "${seeds[@]}" | xargs -P "${JOBS:-2}" -I{} bash -c 'one_seed {}'
+runs=()
+for seed in "${seeds[@]}"; do runs+=("$out/seed$seed"); done
+"$bin" plot "${runs[@]}" --out "$out" --report eval_paper.json \
+    --baseline eval_untrained_paper.json --front-name front_paper.svg
+"$bin" plot "${runs[@]}" --out "$out" --report eval_authors.json --baseline none \
+    --front-name front_authors.svg
 echo "done: $out"

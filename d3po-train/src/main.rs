@@ -26,6 +26,8 @@ enum Command {
     Train(cli::train::TrainArgs),
     /// Evaluate a saved model (HV, EU, SP, front) with the paper's or the authors' protocol.
     Eval(cli::eval::EvalArgs),
+    /// Learning curves and final fronts of training runs, as SVG.
+    Plot(cli::plot::PlotArgs),
     /// Export a training checkpoint's actor as a d3po-infer model file.
     Export(cli::export::ExportArgs),
     /// Publish or watch the live preference of running controllers (iceoryx2).
@@ -44,6 +46,7 @@ fn main() -> std::process::ExitCode {
         Command::Metrics(args) => cli::metrics::run(args),
         Command::Train(args) => cli::train::run(args),
         Command::Eval(args) => cli::eval::run(args),
+        Command::Plot(args) => cli::plot::run(args),
         Command::Export(args) => cli::export::run(args),
         Command::Pref(args) => cli::pref::run(args),
         Command::Demo(args) => cli::demo::run(args),

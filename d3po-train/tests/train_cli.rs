@@ -317,3 +317,89 @@ fn bad_hyper_parameters_are_named() {
     assert_eq!(unknown_env.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&unknown_env.stderr).contains("deep-sea-treasure-v0"));
 }
+
+/// A tiny DST run evaluated twice (untrained and final), for `plot`.
+fn tiny_dst_run(name: &str, seed: u64) -> PathBuf {
+    let out = tmp_dir(name);
+    let run = bin()
+        .args(["train", "--env", "deep-sea-treasure-v0", "--steps", "1024"])
+        .args(["--seed", &seed.to_string(), "--quiet"])
+        .args(["--set", "eval_every=512", "--set", "eval_prefs=4", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    out
+}
+
+#[test]
+fn plot_draws_curves_across_seeds_and_the_fronts_with_the_known_one() {
+    let (a, b) = (tiny_dst_run("plot-a", 1), tiny_dst_run("plot-b", 2));
+    // Several runs need a destination.
+    let no_out = bin().args(["plot"]).arg(&a).arg(&b).output().unwrap();
+    assert!(!no_out.status.success());
+    assert!(String::from_utf8_lossy(&no_out.stderr).contains("--out DIR"));
+    let out = tmp_dir("plot-out");
+    let ok = bin()
+        .args(["plot"])
+        .arg(&a)
+        .arg(&b)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        ok.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    let curves = std::fs::read_to_string(out.join("curves.svg")).unwrap();
+    // Two seeds of one configuration: one group, with its band.
+    assert!(curves.contains("mean ± 1 std of 2 seeds"), "{curves}");
+    assert!(curves.contains("evaluation HV") && curves.contains("training return: treasure"));
+    let front = std::fs::read_to_string(out.join("front.svg")).unwrap();
+    // The titles name the env and the runs' directory, never a full path.
+    assert!(front.contains("deep-sea-treasure-v0 — "));
+    assert!(!front.contains(&std::env::temp_dir().display().to_string()));
+    // DST's known front (γ-discounted, 10 treasures), drawn as 10 crosses.
+    let known = front
+        .split(r##"<g stroke="#222" stroke-width="2">"##)
+        .nth(1)
+        .and_then(|g| g.split("</g>").next())
+        .expect("known front group");
+    assert_eq!(known.matches("<path").count(), 10);
+    for legend in ["untrained policy", "known front", "reference point"] {
+        assert!(front.contains(legend), "{legend}");
+    }
+
+    // Runs of different envs do not mix.
+    let other = tmp_dir("plot-other");
+    std::fs::create_dir_all(&other).unwrap();
+    std::fs::write(
+        other.join("config.json"),
+        r#"{"env": "minecart-v0", "options": []}"#,
+    )
+    .unwrap();
+    std::fs::write(other.join("metrics.jsonl"), "").unwrap();
+    let mixed = bin()
+        .args(["plot"])
+        .arg(&a)
+        .arg(&other)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(!mixed.status.success());
+    assert!(
+        String::from_utf8_lossy(&mixed.stderr).contains("plot runs of one env together"),
+        "{}",
+        String::from_utf8_lossy(&mixed.stderr)
+    );
+    for d in [a, b, out, other] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}

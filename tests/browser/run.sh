@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# End-to-end browser test of `d3po-train demo` (issue 7), headless Chromium.
+# End-to-end browser test of `d3po-train demo` (issue 7), and of every kind
+# of plot `d3po-train` draws (issue 18), in headless Chromium.
 #
 #   bash tests/browser/run.sh            # from the repository root
 #
@@ -11,7 +12,12 @@
 #    names one (e.g. runs/building-9d-s0/model.d3po from the README's main job);
 # 4. starts the demo on a free port (--port 0; the URL, with the run's token,
 #    read from its stdout), runs demo.test.mjs, and always stops the demo (trap);
-# 5. writes the screenshot to docs/demo-screenshot.png (SCREENSHOT=… to change).
+# 5. writes the screenshot to docs/demo-screenshot.png (SCREENSHOT=… to change);
+# 6. draws each kind of plot from tiny runs (2-d front with the known front
+#    and two seeds' curves on DST, 3-d on minecart, 9-d parallel and pairwise
+#    on building-9d, `metrics --plot`, `eval --plot`) plus the committed
+#    docs/results plots, and runs plots.test.mjs on them: valid SVG, labels
+#    inside the picture, no two labels overlapping.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 ROOT=$PWD
@@ -87,4 +93,33 @@ DEMO_URL=$URL SCREENSHOT=$SCREENSHOT node tests/browser/demo.test.mjs || status=
 if [ "$status" -ne 0 ]; then
     echo "---- demo stderr"; tail -n 50 "$WORK/demo.err"
 fi
-exit "$status"
+[ "$status" -eq 0 ] || exit "$status"
+
+echo "== plots"
+P=$WORK/plots
+mkdir -p "$P/docs"
+tiny() { # ENV SEED DIR [extra train args]
+    local env=$1 seed=$2 dir=$3; shift 3
+    "$BIN" train --env "$env" --steps 4096 --seed "$seed" --out "$dir" --quiet \
+        --set eval_every=2048 --set eval_prefs=4 --set eval_episodes=1 "$@" 2>/dev/null
+}
+tiny deep-sea-treasure-v0 0 "$WORK/dst-s0"
+tiny deep-sea-treasure-v0 1 "$WORK/dst-s1"
+"$BIN" plot "$WORK/dst-s0" "$WORK/dst-s1" --out "$P/dst" 2>/dev/null
+"$BIN" eval --model "$WORK/dst-s0/model.d3po" --env deep-sea-treasure-v0 --prefs 4 \
+    --episodes 1 --plot "$P/dst/eval.svg" >/dev/null
+tiny minecart-v0 0 "$WORK/minecart"
+"$BIN" plot "$WORK/minecart" --out "$P/minecart" 2>/dev/null
+tiny building-9d 0 "$WORK/building"
+"$BIN" plot "$WORK/building" --out "$P/building" 2>/dev/null
+"$BIN" plot "$WORK/building" --out "$P/building" --pairwise --front-name front_pairwise.svg 2>/dev/null
+"$BIN" metrics --front "$WORK/building/front.csv" --ref 0,0,0,0,0,0,0,0,0 \
+    --plot "$P/building/metrics.svg" >/dev/null
+cp "$WORK/building/front.svg" "$P/building/train_front.svg"
+# The committed plots (docs/results/hopper2d predates this writer and its
+# data were not kept: it is redrawn when the Hopper rows are re-run).
+for d in docs/results/*/; do
+    case "$d" in */hopper2d/) continue ;; esac
+    cp -r "$d" "$P/docs/"
+done
+PLOTS=$P node tests/browser/plots.test.mjs

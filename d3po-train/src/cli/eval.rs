@@ -127,7 +127,13 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     if let Some(plot) = &args.plot {
         std::fs::write(
             plot,
-            d3po_train::plot::report_svg(&report, &spec.objectives),
+            d3po_train::plot::report_svg(
+                &report,
+                &spec.objectives,
+                &run_name(&args.model),
+                &options,
+                None,
+            ),
         )
         .with_context(|| format!("writing {}", plot.display()))?;
     }
@@ -149,4 +155,19 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     });
     println!("{}", serde_json::to_string_pretty(&summary)?);
     Ok(())
+}
+
+/// A model's name for plot titles: its run directory and file name
+/// (`seed0/model.d3po`), never the whole path of this machine.
+fn run_name(model: &std::path::Path) -> String {
+    let file = model.file_name().map(|f| f.to_string_lossy().into_owned());
+    let dir = model
+        .parent()
+        .and_then(|p| p.file_name())
+        .map(|d| d.to_string_lossy().into_owned());
+    match (dir, file) {
+        (Some(d), Some(f)) => format!("{d}/{f}"),
+        (None, Some(f)) => f,
+        _ => "model".into(),
+    }
 }

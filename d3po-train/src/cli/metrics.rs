@@ -50,6 +50,9 @@ pub struct MetricsArgs {
     /// CSV header, else f1, f2, ….
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
+    /// Title of the plot (default: the CSV's file name).
+    #[arg(long, value_name = "TEXT")]
+    title: Option<String>,
     /// Use the rows as given instead of Pareto-filtering them first.
     #[arg(long)]
     no_filter: bool,
@@ -202,8 +205,35 @@ pub fn run(args: MetricsArgs) -> anyhow::Result<()> {
             .header
             .clone()
             .unwrap_or_else(|| (1..=dim).map(|i| format!("f{i}")).collect());
-        let title = format!("{} — {} points", args.front.display(), front.len());
-        std::fs::write(plot, d3po_train::plot::front_svg(&front, &names, &title))
+        // The file name, not the path: plots get committed and shared.
+        let title = args.title.clone().unwrap_or_else(|| {
+            args.front
+                .file_name()
+                .map_or("front".into(), |f| f.to_string_lossy().into_owned())
+        });
+        let known = match &args.known_front {
+            Some(path) => Some(read_front(path)?.points),
+            None => None,
+        };
+        let picture = d3po_train::plot::FrontPlot {
+            title,
+            names,
+            series: vec![d3po_train::plot::Series {
+                label: if args.no_filter {
+                    "front (unfiltered)"
+                } else {
+                    "front"
+                }
+                .into(),
+                points: front.clone(),
+                style: d3po_train::plot::Style::Front,
+            }],
+            reference: Some(ref_point.clone()),
+            true_front: known,
+            caption: String::new(),
+            pairwise: false,
+        };
+        std::fs::write(plot, d3po_train::plot::front_plot_svg(&picture))
             .with_context(|| format!("writing {}", plot.display()))?;
     }
     let known_front = match &args.known_front {

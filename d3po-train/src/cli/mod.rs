@@ -5,6 +5,7 @@ pub mod eval;
 pub mod export;
 pub mod human;
 pub mod metrics;
+pub mod plot;
 pub mod pref;
 pub mod run_dir;
 mod stderr_progress;

@@ -389,7 +389,12 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         Some(r) => r,
         None => trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?,
     };
-    write_report(&out, &report, &trainer.spec.objectives)?;
+    write_report(
+        &out,
+        &report,
+        &trainer.spec.objectives,
+        &trainer.run.env_options,
+    )?;
     let m = &report.metrics;
     let seconds = trainer.elapsed_seconds().max(1e-9);
     let (rollout_s, update_s) = trainer.split_seconds();
@@ -443,8 +448,14 @@ fn save_checkpoint(out: &Path, checkpoint: &Checkpoint) -> anyhow::Result<()> {
     )
 }
 
-/// `eval.json` (the full report), `front.csv` (one point per line) and `front.svg`.
-fn write_report(out: &Path, report: &EvalReport, names: &[String]) -> anyhow::Result<()> {
+/// `eval.json` (the full report), `front.csv` (one point per line) and
+/// `front.svg` (with the untrained policy's front when the run evaluated it).
+fn write_report(
+    out: &Path,
+    report: &EvalReport,
+    names: &[String],
+    options: &EnvOptions,
+) -> anyhow::Result<()> {
     write_atomic(
         &out.join("eval.json"),
         serde_json::to_string_pretty(report)?.as_bytes(),
@@ -456,9 +467,15 @@ fn write_report(out: &Path, report: &EvalReport, names: &[String]) -> anyhow::Re
         csv.push('\n');
     }
     write_atomic(&out.join("front.csv"), csv.as_bytes())?;
+    let initial: Option<EvalReport> = std::fs::read(out.join("eval_initial.json"))
+        .ok()
+        .and_then(|b| serde_json::from_slice(&b).ok());
+    let run = out
+        .file_name()
+        .map_or("run".into(), |n| n.to_string_lossy().into_owned());
     write_atomic(
         &out.join("front.svg"),
-        d3po_train::plot::report_svg(report, names).as_bytes(),
+        d3po_train::plot::report_svg(report, names, &run, options, initial.as_ref()).as_bytes(),
     )?;
     Ok(())
 }

@@ -98,6 +98,15 @@ impl FruitTree {
 }
 
 impl MoEnv for FruitTree {
+    fn known_front(&self, gamma: f64) -> Option<Vec<Vec<f64>>> {
+        Some(
+            self.pareto_front(gamma)
+                .iter()
+                .map(|p| p.to_vec())
+                .collect(),
+        )
+    }
+
     fn spec(&self) -> &EnvSpec {
         &self.spec
     }

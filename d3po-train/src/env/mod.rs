@@ -237,4 +237,10 @@ pub trait MoEnv: Send {
         obs: &mut [f64],
         reward: &mut [f64],
     ) -> Result<StepInfo, EnvError>;
+    /// The env's known Pareto front of γ-discounted returns (for plots),
+    /// where the env has one: the grid worlds' exact fronts, Minecart's
+    /// MO-Gymnasium approximation.
+    fn known_front(&self, _gamma: f64) -> Option<Vec<Vec<f64>>> {
+        None
+    }
 }

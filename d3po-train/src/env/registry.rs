@@ -111,6 +111,24 @@ pub fn python_id(id: &str) -> Option<&str> {
     }
 }
 
+/// The known front of native env `id` (see [`MoEnv::known_front`]); `None`
+/// for Python envs (not started just to ask) and envs without one.
+pub fn known_front(id: &str, options: EnvOptions, gamma: f64) -> Option<Vec<Vec<f64>>> {
+    if python_id(id).is_some() {
+        return None;
+    }
+    make(id, options).ok()?.known_front(gamma)
+}
+
+/// Objective names of env `id` without simulating anything heavy: a native
+/// env's spec, or the bridge's table for the Python envs the paper lists.
+pub fn objective_names(id: &str, options: EnvOptions) -> Option<Vec<String>> {
+    match python_id(id) {
+        Some(py) => gym::protocol::known_objectives(py),
+        None => make(id, options).ok().map(|e| e.spec().objectives.clone()),
+    }
+}
+
 /// A bridge error for `id` as the user should see it: for a plain id (no
 /// `gym:`), a bridge that cannot provide it means the id is unknown, so
 /// [`EnvError::NoPythonEnv`] becomes [`EnvError::UnknownId`] carrying the

@@ -143,6 +143,10 @@ impl ResourceGathering {
 }
 
 impl MoEnv for ResourceGathering {
+    fn known_front(&self, gamma: f64) -> Option<Vec<Vec<f64>>> {
+        Some(pareto_front(gamma).iter().map(|p| p.to_vec()).collect())
+    }
+
     fn spec(&self) -> &EnvSpec {
         &self.spec
     }

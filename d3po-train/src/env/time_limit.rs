@@ -77,4 +77,8 @@ impl MoEnv for TimeLimit {
         self.active = !info.done();
         Ok(info)
     }
+
+    fn known_front(&self, gamma: f64) -> Option<Vec<Vec<f64>>> {
+        self.inner.known_front(gamma)
+    }
 }

@@ -132,6 +132,14 @@ const KNOWN: &[Known] = &[
     },
 ];
 
+/// Objective names of a Python env the paper lists (without starting it).
+pub fn known_objectives(id: &str) -> Option<Vec<String>> {
+    KNOWN
+        .iter()
+        .find(|k| k.id == id)
+        .map(|k| k.objectives.iter().map(|s| s.to_string()).collect())
+}
+
 impl Hello {
     /// Our spec for it. Objective names, reference point and γ come from the
     /// paper's table where the id is listed there; otherwise objectives are

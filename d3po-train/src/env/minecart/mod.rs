@@ -265,6 +265,15 @@ impl Minecart {
 }
 
 impl MoEnv for Minecart {
+    fn known_front(&self, gamma: f64) -> Option<Vec<Vec<f64>>> {
+        Some(
+            self.pareto_front(gamma, true)
+                .iter()
+                .map(|p| p.to_vec())
+                .collect(),
+        )
+    }
+
     fn spec(&self) -> &EnvSpec {
         &self.spec
     }
