@@ -403,3 +403,69 @@ fn plot_draws_curves_across_seeds_and_the_fronts_with_the_known_one() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+#[test]
+fn ctrl_c_commits_the_last_update_and_the_run_resumes() {
+    let out = tmp_dir("sigint");
+    let mut child = bin()
+        .args([
+            "train",
+            "--env",
+            "deep-sea-treasure-v0",
+            "--steps",
+            "100000000",
+        ])
+        .args(["--seed", "4", "--quiet", "--out"])
+        .arg(&out)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let lines = || {
+        std::fs::read_to_string(out.join("metrics.jsonl"))
+            .map(|t| t.lines().count())
+            .unwrap_or(0)
+    };
+    let started = std::time::Instant::now();
+    while lines() < 3 {
+        assert!(started.elapsed().as_secs() < 120, "no training progress");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let status = child.wait().unwrap();
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(130), "{status}: {stderr}");
+    assert!(
+        stderr.contains("interrupted at step") && stderr.contains("--resume"),
+        "{stderr}"
+    );
+    // Nothing logged is lost: the checkpoint holds the last logged update.
+    let ckpt: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
+    let logged = lines() as u64;
+    assert_eq!(ckpt["updates"].as_u64(), Some(logged), "{stderr}");
+    let steps = ckpt["steps"].as_u64().unwrap();
+    let resumed = bin()
+        .args([
+            "train",
+            "--env",
+            "deep-sea-treasure-v0",
+            "--quiet",
+            "--resume",
+        ])
+        .arg(&out)
+        .args(["--steps", &(steps + 512).to_string()])
+        .output()
+        .unwrap();
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    assert_eq!(lines() as u64, logged + 1, "one more update, none redone");
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -10,8 +10,9 @@
 //! included, carry `eval_hv`/`eval_eu`), `model.d3po` (final), `best.d3po`
 //! (the model of the strictly best evaluation HV so far, final evaluation
 //! included), `eval.json`, `front.csv` and `front.svg` (final evaluation),
-//! `checkpoint.json` (at the start, at every evaluation and at the end;
-//! `--resume DIR` continues from it), and with `eval_every > 0` also
+//! `checkpoint.json` (at the start, at every evaluation, at the end, on
+//! Ctrl-C/SIGTERM and when an update or evaluation fails; `--resume DIR`
+//! continues from it), and with `eval_every > 0` also
 //! `eval_initial.json` and `model_initial.d3po` (the untrained policy).
 //!
 //! Resume is exact about these files: the checkpoint is the commit point
@@ -22,6 +23,13 @@
 //! files are removed, and afterwards `best.d3po` is replaced only by a
 //! strictly better evaluation. Every file is written through a temporary and
 //! a rename. Why this order and not marked lines: [`super::run_dir`].
+//!
+//! Ctrl-C (or SIGTERM) lets the update under way finish, commits it and
+//! exits with 130, so nothing logged is lost; a second Ctrl-C exits at once
+//! (the last committed checkpoint stays valid).
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{Context, bail, ensure};
 use clap::{Args, ValueEnum};
@@ -146,6 +154,35 @@ pub fn resolve_config(
     let cfg: Config = serde_json::from_value(Value::Object(map)).context("hyper-parameters")?;
     cfg.validate()?;
     Ok(cfg)
+}
+
+/// `train` stopped on Ctrl-C or SIGTERM after committing its last update
+/// (`main` exits with 130, the shell's code for an interrupted command).
+#[derive(Debug)]
+pub struct Interrupted;
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("interrupted")
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// Ctrl-C and SIGTERM set the returned flag (the loop stops at the next
+/// update boundary and commits); a second one ends the process at once.
+fn stop_on_signals() -> anyhow::Result<Arc<AtomicBool>> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let flag = Arc::new(AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM] {
+        // Registered first, so it sees the flag before the second handler
+        // sets it: only a repeated signal exits.
+        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&flag))
+            .context("installing the Ctrl-C handler")?;
+        signal_hook::flag::register(sig, Arc::clone(&flag))
+            .context("installing the Ctrl-C handler")?;
+    }
+    Ok(flag)
 }
 
 /// Runs `train`.
@@ -313,7 +350,20 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     // The last update is always evaluated (the final report); its line in
     // the log carries that evaluation like the periodic ones.
     let mut final_report = None;
+    let interrupted = stop_on_signals()?;
     while trainer.steps < args.steps {
+        if interrupted.load(Ordering::Relaxed) {
+            // Every update so far is logged: commit the last one and stop.
+            save_checkpoint(&out, &last_good)?;
+            eprintln!(
+                "interrupted at step {} (update {}): {} saved; continue with --resume {}",
+                last_good.steps,
+                last_good.updates,
+                out.join("checkpoint.json").display(),
+                out.display()
+            );
+            return Err(Interrupted.into());
+        }
         let mut line = trainer
             .iterate()
             .map_err(|e| stopped(e, trainer.steps, &last_good))?;
