@@ -236,6 +236,12 @@ fn a_large_front_gets_the_estimate_with_progress_on_stderr_only() {
     ] {
         assert!(stderr.contains(line), "no '{line}' in: {stderr}");
     }
+    // The front is filtered once: the hypervolume trusts the filter's output.
+    assert_eq!(
+        stderr.matches("metrics: Pareto filter: 0/100000").count(),
+        1,
+        "{stderr}"
+    );
 }
 
 #[test]

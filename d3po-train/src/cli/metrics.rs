@@ -182,6 +182,8 @@ pub fn run(args: MetricsArgs) -> anyhow::Result<()> {
         samples: args.hv_samples,
         seed: args.hv_seed,
         threads: args.threads,
+        // The front below comes from the filter, unless --no-filter.
+        non_dominated: !args.no_filter,
     };
     let metrics = front_metrics_reporting(&front, &ref_point, weights, &hv, &progress)
         .context("computing metrics")?;

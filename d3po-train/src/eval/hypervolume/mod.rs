@@ -145,6 +145,12 @@ pub struct HvOptions {
     /// Threads for WFG's outer loop (1 = current thread only). The value
     /// does not depend on it.
     pub threads: usize,
+    /// The caller promises the points are mutually non-dominated and
+    /// distinct (the output of [`crate::eval::pareto::pareto_front`]), so the
+    /// d ≥ 4 filter WFG needs is not run a second time. A wrong promise
+    /// gives a wrong exact value; leave it `false` unless the points come
+    /// straight from that filter.
+    pub non_dominated: bool,
 }
 
 impl Default for HvOptions {
@@ -156,6 +162,7 @@ impl Default for HvOptions {
             samples: DEFAULT_SAMPLES,
             seed: 0,
             threads: 1,
+            non_dominated: false,
         }
     }
 }
@@ -174,6 +181,17 @@ fn prepare<P: AsRef<[f64]>>(
     reference: &[f64],
     progress: &dyn Progress,
 ) -> Result<Prepared, MetricError> {
+    prepare_with(points, reference, false, progress)
+}
+
+/// [`prepare`], skipping the d ≥ 4 filter for points known to be
+/// non-dominated (those beyond the reference are then non-dominated too).
+fn prepare_with<P: AsRef<[f64]>>(
+    points: &[P],
+    reference: &[f64],
+    non_dominated: bool,
+    progress: &dyn Progress,
+) -> Result<Prepared, MetricError> {
     check_vectors("reference point", &[reference], reference.len())?;
     let d = reference.len();
     check_vectors("front point", points, d)?;
@@ -187,7 +205,7 @@ fn prepare<P: AsRef<[f64]>>(
         }
     }
     let mut idx = Vec::new();
-    let rows = if d >= 4 {
+    let rows = if d >= 4 && !non_dominated {
         // WFG needs the non-dominated set; the sort-and-scan of `rows` would
         // be quadratic on a large front, the indexed filter is not.
         let all: Vec<&[f64]> = shifted.chunks_exact(d).collect();
@@ -320,7 +338,7 @@ pub fn hypervolume_reporting<P: AsRef<[f64]>>(
             "Monte-Carlo hypervolume needs at least one sample".into(),
         ));
     }
-    let prep = prepare(points, reference, progress)?;
+    let prep = prepare_with(points, reference, options.non_dominated, progress)?;
     let threads = options.threads.max(1);
     let estimate =
         |reason: &str| monte_carlo(&prep, options.samples, options.seed, reason, progress);
