@@ -1,5 +1,5 @@
 //! Time of one D3PO update (GAE + 10 epochs × 32 minibatches, paper preset)
-//! on a 512-sample batch of random data, for the Building-9d and the
+//! on a 512-sample batch of random data, for the Building-9d, Hopper-2d and
 //! Humanoid-2d actor/critic shapes.
 //!
 //! `cargo bench --bench update`
@@ -49,6 +49,7 @@ fn update(c: &mut Criterion) {
     group.sample_size(20);
     for (name, obs, d, act) in [
         ("building-9d (29+9, 64-64, 23)", 29, 9, 23),
+        ("hopper-2d (11+2, 64-64, 3)", 11, 2, 3),
         ("humanoid-2d (348+2, 64-64, 17)", 348, 2, 17),
     ] {
         let (mut learner, mut roll, cfg) = setup(obs, d, act);
