@@ -21,7 +21,7 @@ impl Preference {
                 max: MAX_PREF_DIM,
             });
         }
-        let mut sum = 0.0f64;
+        let mut sum = 0.0f32;
         for (index, &w) in raw.iter().enumerate() {
             if !w.is_finite() {
                 return Err(Error::PrefNonFinite { index });
@@ -29,15 +29,26 @@ impl Preference {
             if w < 0.0 {
                 return Err(Error::PrefNegative { index });
             }
-            sum += w as f64;
+            sum += w;
         }
-        // Sum in f64 so that huge finite entries cannot overflow to ∞.
         if sum <= 0.0 {
             return Err(Error::PrefZero);
         }
+        // f32 only: on a single-precision FPU f64 would link soft-double
+        // routines and run them on every `act`. Huge finite entries can
+        // overflow the sum to ∞; then normalise them scaled by 2⁻²⁴ (exact
+        // for every entry whose share is representable), whose sum cannot.
+        let scale = if sum.is_finite() {
+            1.0
+        } else {
+            1.0 / 16_777_216.0
+        };
+        if scale != 1.0 {
+            sum = raw.iter().map(|&w| w * scale).sum();
+        }
         let mut values = [0.0f32; MAX_PREF_DIM];
         for (v, &w) in values.iter_mut().zip(raw) {
-            *v = (w as f64 / sum) as f32;
+            *v = w * scale / sum;
         }
         Ok(Preference {
             values,
@@ -106,6 +117,10 @@ mod tests {
         // Huge but finite entries do not overflow the sum.
         let p = Preference::new(&[f32::MAX, f32::MAX]).unwrap();
         assert_eq!(p.as_slice(), &[0.5, 0.5]);
+        // 2¹²⁷ + 2¹²⁷ + 2¹²⁶ overflows f32; the shares are exact 0.4/0.4/0.2.
+        let (p127, p126) = (f32::from_bits(254 << 23), f32::from_bits(253 << 23));
+        let p = Preference::new(&[p127, p127, p126, 0.0]).unwrap();
+        assert_eq!(p.as_slice(), &[0.4, 0.4, 0.2, 0.0]);
         // Subnormal entries still normalise.
         let p = Preference::new(&[1e-45, 0.0]).unwrap();
         assert_eq!(p.as_slice(), &[1.0, 0.0]);

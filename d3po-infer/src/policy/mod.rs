@@ -1,6 +1,7 @@
 //! Evaluation of the preference-conditioned actor π(a | s, ω).
 
 mod dense;
+mod elementary;
 #[cfg(feature = "alloc")]
 mod owned;
 mod rsqrt;
@@ -168,7 +169,6 @@ impl<'a> Policy<'a> {
         let (_, n0) = l.layer_dims(0);
         let w0 = &self.params[l.weights(0)];
         let y0: &mut [f32] = if last == 0 { &mut *out } else { &mut h0[..n0] };
-        y0.copy_from_slice(&self.params[l.bias(0)]);
         let mean = &self.params[l.obs_mean()];
         let var = &self.params[l.obs_var()];
         let (eps, clip) = (l.obs_epsilon(), l.obs_clip());
@@ -176,16 +176,18 @@ impl<'a> Policy<'a> {
             .chunks(INPUT_CHUNK)
             .zip(mean.chunks(INPUT_CHUNK))
             .zip(var.chunks(INPUT_CHUNK));
-        // Chunk k uses weight rows k·CHUNK…; `accumulate` reads only as many
-        // rows as the chunk has inputs.
+        // The first chunk starts from the bias, the others from y0.
+        let mut base = Some(&self.params[l.bias(0)]);
+        // Chunk k uses weight rows k·CHUNK…; `add` reads only as many rows as
+        // the chunk has inputs.
         for (((o, m), v), rows) in chunks.zip(w0.chunks(INPUT_CHUNK * n0)) {
             let x = &mut chunk[..o.len()];
             for (((x, &o), &m), &v) in x.iter_mut().zip(o).zip(m).zip(v) {
                 *x = ((o - m) * rsqrt::inv_sqrt(v + eps)).max(-clip).min(clip);
             }
-            dense::accumulate(x, rows, y0);
+            dense::add(x, rows, base.take(), y0);
         }
-        dense::accumulate(pref.as_slice(), &w0[l.obs_dim() * n0..], y0);
+        dense::add(pref.as_slice(), &w0[l.obs_dim() * n0..], base, y0);
         if last > 0 {
             activate(l.activation(), y0);
         }
@@ -304,7 +306,7 @@ impl<'a> Policy<'a> {
                 let log_std = &self.params[self.layout.log_std()];
                 for (k, (a, &ls)) in a.iter_mut().zip(log_std).enumerate() {
                     let (z0, z1) = sample::gaussian_pair(noise[k & !1], noise[k | 1]);
-                    *a += libm::expf(ls) * if k % 2 == 0 { z0 } else { z1 };
+                    *a += elementary::exp(ls) * if k % 2 == 0 { z0 } else { z1 };
                 }
                 self.squash(squash, a);
                 out.copy_from_slice(a);

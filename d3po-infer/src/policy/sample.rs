@@ -1,6 +1,7 @@
 //! Turning caller-supplied uniform noise into Gaussian and categorical draws,
 //! so embedded users keep control of their random number generator.
 
+use super::elementary;
 use crate::error::Error;
 
 /// Checks that every entry is a uniform draw in [0, 1).
@@ -16,19 +17,19 @@ pub(crate) fn check_uniform(noise: &[f32]) -> Result<(), Error> {
 /// Box–Muller: two uniforms in [0, 1) → two independent N(0, 1) draws.
 pub(crate) fn gaussian_pair(u1: f32, u2: f32) -> (f32, f32) {
     // 1 − u1 ∈ (0, 1], so the logarithm is finite.
-    let r = libm::sqrtf(-2.0 * libm::logf(1.0 - u1));
-    let theta = core::f32::consts::TAU * u2;
-    (r * libm::cosf(theta), r * libm::sinf(theta))
+    let r = libm::sqrtf(-2.0 * elementary::ln(1.0 - u1));
+    let (sin, cos) = elementary::sin_cos_turn(u2);
+    (r * cos, r * sin)
 }
 
 /// Index drawn from softmax(logits) by inverting its CDF at `u` ∈ [0, 1).
 pub(crate) fn categorical(logits: &[f32], u: f32) -> usize {
     let max = logits.iter().fold(f32::NEG_INFINITY, |m, &z| m.max(z));
-    let total: f32 = logits.iter().map(|&z| libm::expf(z - max)).sum();
+    let total: f32 = logits.iter().map(|&z| elementary::exp(z - max)).sum();
     let target = u * total;
     let mut cumulative = 0.0;
     for (k, &z) in logits.iter().enumerate() {
-        cumulative += libm::expf(z - max);
+        cumulative += elementary::exp(z - max);
         if target < cumulative {
             return k;
         }
