@@ -134,7 +134,7 @@ impl<'a> Policy<'a> {
     fn run(
         &self,
         chunk: &mut [f32; INPUT_CHUNK],
-        hidden: &mut [[f32; MAX_HIDDEN_WIDTH]; 2],
+        hidden: &mut [f32; 2 * MAX_HIDDEN_WIDTH],
         obs: &[f32],
         pref: &Preference,
         out: &mut [f32],
@@ -161,7 +161,7 @@ impl<'a> Policy<'a> {
         if let Some(index) = obs.iter().position(|o| !o.is_finite()) {
             return Err(Error::ObsNonFinite { index });
         }
-        let [h0, h1] = hidden;
+        let (h0, h1) = hidden.split_at_mut(MAX_HIDDEN_WIDTH);
         let last = l.num_layers() - 1;
 
         // Layer 0 reads [clip((obs − mean) / sqrt(var + ε)), ω], normalising

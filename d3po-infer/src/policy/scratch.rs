@@ -9,7 +9,10 @@ use crate::limits::{INPUT_CHUNK, MAX_HIDDEN_WIDTH};
 #[derive(Clone, Debug)]
 pub struct Scratch {
     pub(crate) chunk: [f32; INPUT_CHUNK],
-    pub(crate) hidden: [[f32; MAX_HIDDEN_WIDTH]; 2],
+    /// The two hidden buffers, back to back: a flat array so that `new`
+    /// zeroes it in place (`[[0.0; W]; 2]` was built as a temporary and
+    /// copied at opt-level "s", 2 KiB more stack per `act`).
+    pub(crate) hidden: [f32; 2 * MAX_HIDDEN_WIDTH],
     pub(crate) logits: [f32; MAX_HIDDEN_WIDTH],
 }
 
@@ -18,7 +21,7 @@ impl Scratch {
     pub const fn new() -> Self {
         Scratch {
             chunk: [0.0; INPUT_CHUNK],
-            hidden: [[0.0; MAX_HIDDEN_WIDTH]; 2],
+            hidden: [0.0; 2 * MAX_HIDDEN_WIDTH],
             logits: [0.0; MAX_HIDDEN_WIDTH],
         }
     }
