@@ -117,6 +117,8 @@ else
 fi
 awk -v text="$(arm-none-eabi-size -A "$fw_fp" | awk '$1==".text"{print $2}')" '
   /^budget building9d act_with/ { if ($7 > 1024) { print "FAILED: act_with stack " $7 " B > 1 KiB in " FILENAME; bad=1 } }
+  # `act` makes its 3,328-byte Scratch; more than 1 KiB on top is a copy of it.
+  /^budget building9d act / { if ($7 > 3328 + 1024) { print "FAILED: act stack " $7 " B > Scratch + 1 KiB in " FILENAME; bad=1 } }
   # Regression guard at today'"'"'s figure (27.8 k): the issue'"'"'s target, 2.5 (20 k), is not met.
   FILENAME ~ /m4f.txt$/ && /^budget building9d act_with/ {
     if ($5 > 3.6 * 8000) { print "FAILED: M4F act_with " $5 " instructions > 3.6 per multiply-add"; bad=1 } }

@@ -8,10 +8,12 @@
 //!
 //! The summation order of every output is fixed by the block sizes below
 //! (which inputs share an accumulator, in which order the sets are added), so
-//! two targets with the same sizes compute the same bits. A scalar FPU (Arm
-//! Cortex-M: 32 single registers, no vectors) keeps that order but computes
-//! each block a few columns at a time ([`registers`]), so that its
-//! accumulators fit the register file instead of spilling to the stack.
+//! two targets with the same sizes compute the same bits. Arm uses the SSE2
+//! sizes, so Cortex-M and the default x86-64 build agree bit for bit
+//! (d3po-infer/embedded-proof checks it); its scalar FPU (32 single
+//! registers, no vectors) keeps that order but computes each block a few
+//! columns at a time (`parts`), so that the accumulators fit the register
+//! file instead of spilling to the stack.
 
 /// Widest block: 64 floats are 8 AVX2 or 4 AVX-512 registers; with only SSE2
 /// (16 registers) 32 keeps the accumulators from spilling.
