@@ -88,6 +88,8 @@ fn model(
     let action = &mut action[..n];
     let mut scratch = Scratch::new();
 
+    // The lines of the calls; `?` here is a failed write, library errors are
+    // printed as results.
     let r = (|| {
         let l = policy.layout();
         let macs: usize = (0..l.num_layers())
