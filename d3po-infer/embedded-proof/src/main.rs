@@ -29,5 +29,8 @@ fn main() -> ! {
     } else {
         debug::EXIT_FAILURE
     });
-    loop {}
+    // Not reached under QEMU (semihosting exit ends it); on a board, sleep.
+    loop {
+        cortex_m::asm::wfi();
+    }
 }
