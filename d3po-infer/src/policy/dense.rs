@@ -70,7 +70,9 @@ struct Columns {
 
 /// `y[cols] = base[cols] + x · W[:, cols]` (base: the bias, or `y` itself).
 /// On a scalar FPU 16 accumulators per pass (of its 32 registers; the rest
-/// hold the input and the weights in flight).
+/// hold the input and the weights in flight). Measured on Cortex-M4F,
+/// Building-9d `act_with`: 27.8 k instructions; one-set parts of 8 columns
+/// 29.4 k, four-set parts of 2 columns 28.1 k (more loop per product).
 #[inline(always)]
 fn block<const B: usize, const K: usize>(
     x: &[f32],
