@@ -18,10 +18,10 @@ bin="${D3PO_TRAIN:-target/release/d3po-train}"
 [[ -x "$bin" ]] || cargo build --release -p d3po-train
 mkdir -p "$out"
 for seed in 0 1 2; do
-    ( "$bin" train --env mo-hopper-2obj-v5 --preset "$preset" --steps "$steps" --seed "$seed" \
+    ( "$bin" train --env gym:mo-hopper-2obj-v5 --preset "$preset" --steps "$steps" --seed "$seed" \
         --set eval_every=500000 --option bridge_worker_spin_us=0 "${extra[@]}" --out "$out/seed$seed" --quiet > "$out/seed$seed.log" 2>&1
       for protocol in paper authors; do
-          "$bin" eval --model "$out/seed$seed/model.d3po" --env mo-hopper-2obj-v5 \
+          "$bin" eval --model "$out/seed$seed/model.d3po" --env gym:mo-hopper-2obj-v5 \
               --protocol "$protocol" --seed "$seed" --out "$out/seed$seed/eval_$protocol.json" \
               --plot "$out/seed$seed/front_$protocol.svg" \
               >> "$out/seed$seed.log" 2>&1

@@ -10,7 +10,7 @@ bin="${D3PO_TRAIN:-target/release/d3po-train}"
 [[ -x "$bin" ]] || cargo build --release -p d3po-train
 bash scripts/setup-python.sh
 mkdir -p "$out"
-for id in mo-hopper-2obj-v5 mo-hopper-v5 mo-ant-2obj-v5 mo-ant-v5 mo-humanoid-v5 \
+for id in gym:mo-hopper-2obj-v5 gym:mo-hopper-v5 gym:mo-ant-2obj-v5 gym:mo-ant-v5 gym:mo-humanoid-v5 \
           mo-lunar-lander-v3 gym:minecart-v0; do
     dir="$out/${id#gym:}"
     start=$(date +%s.%N)

@@ -137,14 +137,14 @@ fn vector_env_autoreset_and_statistics_match_native() {
 #[test]
 fn mujoco_spaces_come_from_the_env() {
     common::python_env();
-    let env = make("mo-hopper-2obj-v5", EnvOptions::new()).unwrap();
+    let env = make("gym:mo-hopper-2obj-v5", EnvOptions::new()).unwrap();
     let s = env.spec();
     assert_eq!((s.obs_dim(), s.reward_dim()), (11, 2));
     assert_eq!(s.action_space.len(), 3);
     assert_eq!(s.max_episode_steps, Some(1000));
     assert_eq!(s.ref_point, vec![-100.0, -100.0]);
     let short = make(
-        "mo-hopper-2obj-v5",
+        "gym:mo-hopper-2obj-v5",
         EnvOptions::new().with("max_episode_steps", 7),
     )
     .unwrap();

@@ -190,7 +190,7 @@ fn a_worker_killed_mid_training_stops_the_run_with_a_checkpoint() {
 #[test]
 fn missing_python_or_packages_say_what_to_install() {
     let nowhere = bin()
-        .args(["env", "describe", "mo-hopper-2obj-v5"])
+        .args(["env", "describe", "gym:mo-hopper-2obj-v5"])
         .env("D3PO_PYTHON", "/nonexistent/python")
         .output()
         .unwrap();
@@ -207,7 +207,7 @@ fn missing_python_or_packages_say_what_to_install() {
         .unwrap();
     assert!(made.success());
     let bare = bin()
-        .args(["env", "describe", "mo-hopper-2obj-v5"])
+        .args(["env", "describe", "gym:mo-hopper-2obj-v5"])
         .env("D3PO_PYTHON", venv.join("bin/python"))
         .output()
         .unwrap();

@@ -24,6 +24,8 @@ mod fruit_tree_data;
 pub mod gym;
 pub mod minecart;
 pub mod mountain_car;
+#[cfg(feature = "mujoco")]
+pub mod mujoco;
 mod options;
 pub mod registry;
 pub mod resource_gathering;

@@ -11,6 +11,11 @@
 //! otherwise. For a plain id that neither has, the error says first that the
 //! id is unknown, whether or not Python could run, and then what the bridge
 //! said (not registered with Gymnasium, or why it could not ask).
+//!
+//! The MuJoCo ids (`mo-hopper-v5`, …) are native: built with the cargo
+//! feature `mujoco` they are [`super::mujoco`]'s envs; without it, asking for
+//! one is an error that names the feature and `scripts/setup-mujoco.sh` (and
+//! `gym:ID`, the Python env, which needs neither).
 
 use super::deep_sea_treasure::{DeepSeaTreasure, DstMap};
 use super::fruit_tree::FruitTree;
@@ -77,7 +82,52 @@ const ENTRIES: &[Entry] = &[
         max_episode_steps: None,
         build: super::building::make,
     },
+    Entry {
+        id: "mo-hopper-v5",
+        max_episode_steps: Some(1000),
+        build: mujoco_builds::hopper,
+    },
+    Entry {
+        id: "mo-hopper-2obj-v5",
+        max_episode_steps: Some(1000),
+        build: mujoco_builds::hopper_2obj,
+    },
 ];
+
+/// The MuJoCo entries' constructors, with the `mujoco` feature.
+#[cfg(feature = "mujoco")]
+mod mujoco_builds {
+    use super::super::mujoco::Hopper;
+    use super::{EnvError, EnvOptions, MoEnv, boxed};
+
+    pub(super) fn hopper(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        boxed(Hopper::from_options("mo-hopper-v5", true, o))
+    }
+    pub(super) fn hopper_2obj(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        boxed(Hopper::from_options("mo-hopper-2obj-v5", false, o))
+    }
+}
+
+/// The MuJoCo entries without the `mujoco` feature: an error saying how to get them.
+#[cfg(not(feature = "mujoco"))]
+mod mujoco_builds {
+    use super::{EnvError, EnvOptions, MoEnv};
+
+    fn needs_feature(id: &str) -> EnvError {
+        EnvError::Other(format!(
+            "{id} is a native MuJoCo env, and this d3po-train was built without the cargo \
+             feature `mujoco`: install MuJoCo with `bash scripts/setup-mujoco.sh`, then build \
+             with `--features mujoco` (e.g. `cargo build --release -p d3po-train --features \
+             mujoco`); or use `gym:{id}`, the Python env of the MO-Gymnasium bridge"
+        ))
+    }
+    pub(super) fn hopper(_: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        Err(needs_feature("mo-hopper-v5"))
+    }
+    pub(super) fn hopper_2obj(_: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        Err(needs_feature("mo-hopper-2obj-v5"))
+    }
+}
 
 /// All registered ids, in a stable order.
 pub fn ids() -> Vec<&'static str> {
@@ -176,6 +226,24 @@ mod tests {
             Err(e) => panic!("wrong error {e}"),
             Ok(_) => panic!("made an unknown env"),
         }
+    }
+
+    #[cfg(not(feature = "mujoco"))]
+    #[test]
+    fn mujoco_ids_without_the_feature_name_it_and_the_script() {
+        for id in ["mo-hopper-v5", "mo-hopper-2obj-v5"] {
+            assert_eq!(python_id(id), None, "{id} must not fall through to Python");
+            match make(id, EnvOptions::new()) {
+                Err(e) => {
+                    let text = e.to_string();
+                    assert!(text.contains("`mujoco`"), "{text}");
+                    assert!(text.contains("scripts/setup-mujoco.sh"), "{text}");
+                    assert!(text.contains(&format!("gym:{id}")), "{text}");
+                }
+                Ok(_) => panic!("{id} built without MuJoCo"),
+            }
+        }
+        assert_eq!(python_id("gym:mo-hopper-v5"), Some("mo-hopper-v5"));
     }
 
     #[test]

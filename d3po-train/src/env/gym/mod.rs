@@ -2,8 +2,9 @@
 //! MO-Gymnasium, simulated by Python worker processes.
 //!
 //! Ids: `gym:ID` always means the Python env `ID`; a plain id that no native
-//! environment has falls through to Python (so `mo-hopper-2obj-v5` works as
-//! is, while `minecart-v0` is native and `gym:minecart-v0` is MO-Gymnasium's).
+//! environment has falls through to Python (so `mo-lunar-lander-v3` works as
+//! is, while `minecart-v0` and `mo-hopper-2obj-v5` are native and
+//! `gym:minecart-v0`, `gym:mo-hopper-2obj-v5` MO-Gymnasium's).
 //! That choice is the registry's ([`super::registry::python_id`]): this
 //! module only knows Python ids. An id Gymnasium does not register, or a
 //! Python that cannot run, is [`EnvError::NoPythonEnv`].

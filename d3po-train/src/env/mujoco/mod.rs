@@ -1,0 +1,19 @@
+//! Native MuJoCo environments (cargo feature `mujoco`): MO-Gymnasium 1.3.2's
+//! v5 MuJoCo envs on Gymnasium 1.4.0, simulated by MuJoCo 3.17.0 through the
+//! `mujoco-rs` crate, with no Python in the loop.
+//!
+//! * [`sim`]: the model and data of one env and the operations Gymnasium's
+//!   `MujocoEnv` performs on them (load, reset, set state, step), shared by
+//!   every env here.
+//! * [`hopper`]: `mo-hopper-v5`, `mo-hopper-2obj-v5`.
+//!
+//! The model XMLs in `assets/` are Gymnasium's own (MIT, `assets/LICENSE-gymnasium`),
+//! compiled into the binary. The MuJoCo library is the one of the PyPI wheel
+//! `mujoco==3.17.0`, installed by `scripts/setup-mujoco.sh` (see README,
+//! *MuJoCo*). Fidelity against the Python envs on that same library:
+//! `d3po-train/tests/mujoco_hopper.rs`.
+
+pub mod hopper;
+mod sim;
+
+pub use hopper::{Hopper, HopperConfig};

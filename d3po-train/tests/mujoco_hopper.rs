@@ -1,0 +1,350 @@
+//! The native Hopper (`mo-hopper-v5`, `mo-hopper-2obj-v5`, feature `mujoco`)
+//! against the Python env: MO-Gymnasium 1.3.2 on Gymnasium 1.4.0 and MuJoCo
+//! 3.17.0, recorded by `scripts/mujoco_reference.py` into `data/mujoco/`
+//! (the venv of `scripts/setup-mujoco.sh`, whose MuJoCo library is the one
+//! this build links). Run:
+//!
+//! ```sh
+//! bash scripts/setup-mujoco.sh
+//! cargo test -p d3po-train --features mujoco --test mujoco_hopper
+//! ```
+//!
+//! From each recorded reset state (set through MuJoCo, as Gymnasium's
+//! `set_state` does) the recorded actions must give the recorded
+//! observations, reward vectors of both ids and termination / truncation
+//! flags within a relative error of 1e-6 (`TOLERANCE`; the same library on
+//! the same machine gives bit-identical numbers, and the test prints the
+//! largest error per quantity). The reset distribution must agree with the
+//! Python one and with its closed form over 10,000 resets.
+
+use std::path::{Path, PathBuf};
+
+use d3po_train::env::mujoco::Hopper;
+use d3po_train::env::registry::{self, make, registered_limit};
+use d3po_train::env::{Action, EnvError, EnvOptions, MoEnv};
+
+const RANDOM: &str = include_str!("data/mujoco/hopper_random.csv");
+const OPTIONS: &str = include_str!("data/mujoco/hopper_options.csv");
+const RESETS: &str = include_str!("data/mujoco/hopper_resets.csv");
+
+/// Largest relative error allowed, |native − python| / max(|python|, 1e-12).
+const TOLERANCE: f64 = 1e-6;
+
+fn numbers(fields: &[&str]) -> Vec<f64> {
+    fields
+        .iter()
+        .map(|f| {
+            f.parse::<f64>()
+                .unwrap_or_else(|_| panic!("not a number: {f}"))
+        })
+        .collect()
+}
+
+/// One recorded row.
+enum Row {
+    Reset {
+        qpos: Vec<f64>,
+        qvel: Vec<f64>,
+        obs: Vec<f64>,
+    },
+    Step {
+        action: Vec<f64>,
+        obs: Vec<f64>,
+        reward3: Vec<f64>,
+        reward2: Vec<f64>,
+        terminated: bool,
+        truncated: bool,
+    },
+}
+
+fn rows(csv: &str, obs_dim: usize) -> Vec<Row> {
+    csv.lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+        .map(|line| {
+            let fields: Vec<&str> = line.split(',').collect();
+            match fields[0] {
+                "reset" => {
+                    let v = numbers(&fields[1..]);
+                    assert_eq!(v.len(), 12 + obs_dim, "{line}");
+                    Row::Reset {
+                        qpos: v[..6].to_vec(),
+                        qvel: v[6..12].to_vec(),
+                        obs: v[12..].to_vec(),
+                    }
+                }
+                "step" => {
+                    let n = fields.len();
+                    let v = numbers(&fields[1..n - 2]);
+                    assert_eq!(v.len(), 3 + obs_dim + 5, "{line}");
+                    Row::Step {
+                        action: v[..3].to_vec(),
+                        obs: v[3..3 + obs_dim].to_vec(),
+                        reward3: v[3 + obs_dim..6 + obs_dim].to_vec(),
+                        reward2: v[6 + obs_dim..].to_vec(),
+                        terminated: fields[n - 2] == "1",
+                        truncated: fields[n - 1] == "1",
+                    }
+                }
+                other => panic!("unknown row kind {other}"),
+            }
+        })
+        .collect()
+}
+
+/// The largest relative error seen per quantity.
+#[derive(Default, Debug)]
+struct Worst {
+    obs: f64,
+    reward: f64,
+}
+
+fn relative_error(native: &[f64], python: &[f64]) -> f64 {
+    assert_eq!(native.len(), python.len());
+    native
+        .iter()
+        .zip(python)
+        .map(|(&a, &b)| {
+            if a == b {
+                0.0
+            } else {
+                (a - b).abs() / b.abs().max(1e-12)
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Replays `csv` on the native `id` built with `options`; returns the worst errors.
+fn replay(id: &str, options: &[(&str, &str)], csv: &str) -> Worst {
+    let cost_objective = id == "mo-hopper-v5";
+    let opts = options
+        .iter()
+        .fold(EnvOptions::new(), |o, (k, v)| o.with(k, v));
+    let mut env = Hopper::from_options(id, cost_objective, opts).unwrap();
+    let obs_dim = env.spec().obs_dim();
+    let limit = registered_limit(id)
+        .flatten()
+        .expect("registered with a limit");
+    assert_eq!(limit, 1000);
+    let mut obs = vec![0.0; obs_dim];
+    let mut reward = vec![0.0; env.spec().reward_dim()];
+    let (mut worst, mut steps, mut elapsed, mut episodes) = (Worst::default(), 0, 0, 0);
+    for row in rows(csv, obs_dim) {
+        match row {
+            Row::Reset {
+                qpos,
+                qvel,
+                obs: expected,
+            } => {
+                env.reset_to_state(&qpos, &qvel, &mut obs).unwrap();
+                worst.obs = worst.obs.max(relative_error(&obs, &expected));
+                assert!(
+                    relative_error(&obs, &expected) <= TOLERANCE,
+                    "{id} reset {episodes}"
+                );
+                (elapsed, episodes) = (0, episodes + 1);
+            }
+            Row::Step {
+                action,
+                obs: expected,
+                reward3,
+                reward2,
+                terminated,
+                truncated,
+            } => {
+                let info = env
+                    .step(Action::Continuous(&action), &mut obs, &mut reward)
+                    .unwrap();
+                elapsed += 1;
+                let expected_reward = if cost_objective { &reward3 } else { &reward2 };
+                let (e_obs, e_reward) = (
+                    relative_error(&obs, &expected),
+                    relative_error(&reward, expected_reward),
+                );
+                worst.obs = worst.obs.max(e_obs);
+                worst.reward = worst.reward.max(e_reward);
+                assert!(
+                    e_obs <= TOLERANCE,
+                    "{id} step {steps}: obs {obs:?} vs {expected:?}"
+                );
+                assert!(
+                    e_reward <= TOLERANCE,
+                    "{id} step {steps}: reward {reward:?} vs {expected_reward:?}"
+                );
+                assert_eq!(info.terminated, terminated, "{id} step {steps}: terminated");
+                assert_eq!(elapsed >= limit, truncated, "{id} step {steps}: truncated");
+                steps += 1;
+            }
+        }
+    }
+    assert_eq!(steps, 1000, "{id}: the recording has 1000 steps");
+    println!("{id}: {steps} steps, {episodes} episodes, largest relative error {worst:?}");
+    worst
+}
+
+#[test]
+fn random_actions_match_python_with_terminations() {
+    for id in ["mo-hopper-v5", "mo-hopper-2obj-v5"] {
+        replay(id, &[], RANDOM);
+    }
+    // The recording must exercise termination, or the flags are untested.
+    let resets = RANDOM.lines().filter(|l| l.starts_with("reset")).count();
+    assert!(resets > 10, "only {resets} episodes");
+}
+
+#[test]
+fn options_match_python_over_a_truncated_episode() {
+    let options = [
+        ("terminate_when_unhealthy", "false"),
+        ("ctrl_cost_weight", "0.002"),
+        ("healthy_reward", "0.5"),
+        ("reset_noise_scale", "0.1"),
+        ("exclude_current_positions_from_observation", "false"),
+    ];
+    for id in ["mo-hopper-v5", "mo-hopper-2obj-v5"] {
+        replay(id, &options, OPTIONS);
+    }
+}
+
+fn stats_row<'a>(csv: &'a str, kind: &str) -> Vec<&'a str> {
+    let line = csv
+        .lines()
+        .find(|l| l.split(',').next() == Some(kind))
+        .unwrap_or_else(|| panic!("no {kind} row"));
+    line.split(',').skip(1).collect()
+}
+
+#[test]
+fn reset_distribution_matches_python_and_the_closed_form() {
+    let n: usize = stats_row(RESETS, "count")[0].parse().unwrap();
+    let py_mean = numbers(&stats_row(RESETS, "mean"));
+    let py_std = numbers(&stats_row(RESETS, "std"));
+    let mut env = Hopper::from_options("mo-hopper-v5", true, EnvOptions::new()).unwrap();
+    let mut obs = vec![0.0; 11];
+    let (mut sum, mut sum_sq) = (vec![0.0; 12], vec![0.0; 12]);
+    env.reset(Some(3), &mut obs).unwrap();
+    for _ in 0..n {
+        env.reset(None, &mut obs).unwrap();
+        for (k, &x) in env.qpos().iter().chain(env.qvel()).enumerate() {
+            sum[k] += x;
+            sum_sq[k] += x * x;
+        }
+    }
+    // U(init − s, init + s): mean init, std s/√3. init_qpos = [0, 1.25, 0, 0, 0, 0].
+    let s = 5e-3;
+    let sigma = s / 3f64.sqrt();
+    // Sampling error: mean σ/√n; std of a uniform's sample std ≈ 0.447σ/√n.
+    let se_mean = sigma / (n as f64).sqrt();
+    let se_std = 0.447 * sigma / (n as f64).sqrt();
+    for k in 0..12 {
+        let mean = sum[k] / n as f64;
+        let std = (sum_sq[k] / n as f64 - mean * mean).sqrt();
+        let init = if k == 1 { 1.25 } else { 0.0 };
+        // Against the closed form: 5 standard errors.
+        assert!(
+            (mean - init).abs() < 5.0 * se_mean,
+            "coordinate {k}: mean {mean}"
+        );
+        assert!(
+            (std - sigma).abs() < 5.0 * se_std,
+            "coordinate {k}: std {std}"
+        );
+        // Against Python's sample: the difference of two samples, √2 times wider.
+        let sqrt2 = 2f64.sqrt();
+        assert!(
+            (mean - py_mean[k]).abs() < 5.0 * sqrt2 * se_mean,
+            "coordinate {k}: mean {mean} vs Python {}",
+            py_mean[k]
+        );
+        assert!(
+            (std - py_std[k]).abs() < 5.0 * sqrt2 * se_std,
+            "coordinate {k}: std {std} vs Python {}",
+            py_std[k]
+        );
+    }
+}
+
+#[test]
+fn plain_ids_are_native_and_gym_ids_python() {
+    for (id, dim, objectives) in [
+        ("mo-hopper-v5", 3, vec!["forward", "height", "energy"]),
+        ("mo-hopper-2obj-v5", 2, vec!["forward", "height"]),
+    ] {
+        assert_eq!(registry::python_id(id), None, "{id} is native");
+        assert_eq!(
+            registry::python_id(&format!("gym:{id}")),
+            Some(id),
+            "gym:{id} is Python"
+        );
+        let env = make(id, EnvOptions::new()).unwrap();
+        let s = env.spec();
+        assert_eq!(s.obs_dim(), 11);
+        assert_eq!(s.reward_dim(), dim);
+        assert_eq!(s.objectives, objectives);
+        assert_eq!(s.action_space.len(), 3);
+        assert_eq!(s.max_episode_steps, Some(1000));
+        // The bridge's metadata for these ids (the paper's App. I).
+        assert_eq!(s.ref_point, vec![-100.0; dim]);
+        assert_eq!(s.gamma, 0.99);
+        assert!(s.clips_actions);
+    }
+}
+
+#[test]
+fn bad_options_and_actions_are_errors_that_say_why() {
+    let bad = |options: EnvOptions| match make("mo-hopper-v5", options) {
+        Err(EnvError::BadOption { message, .. }) => message,
+        Err(e) => panic!("wrong error {e}"),
+        Ok(_) => panic!("accepted"),
+    };
+    assert!(bad(EnvOptions::new().with("xml_file", "x.xml")).contains("unknown option 'xml_file'"));
+    assert!(bad(EnvOptions::new().with("healthy_z_range", "0.7")).contains("healthy_z_range"));
+    assert!(bad(EnvOptions::new().with("frame_skip", "0")).contains("frame_skip"));
+    let ranged = make(
+        "mo-hopper-v5",
+        EnvOptions::new().with("healthy_z_range", "(0.5, inf)"),
+    );
+    assert!(ranged.is_ok());
+
+    let mut env = make("mo-hopper-2obj-v5", EnvOptions::new()).unwrap();
+    let (mut obs, mut reward) = (vec![0.0; 11], vec![0.0; 2]);
+    let before_reset = env.step(Action::Continuous(&[0.0; 3]), &mut obs, &mut reward);
+    assert!(matches!(before_reset, Err(EnvError::NeedsReset { .. })));
+    env.reset(Some(0), &mut obs).unwrap();
+    for action in [&[0.0, 0.0][..], &[f64::NAN, 0.0, 0.0]] {
+        let e = env.step(Action::Continuous(action), &mut obs, &mut reward);
+        assert!(matches!(e, Err(EnvError::BadAction { .. })), "{action:?}");
+    }
+}
+
+/// `.venv-mujoco/lib/python3.*/site-packages/gymnasium/envs/mujoco/assets/NAME`.
+fn wheel_asset(name: &str) -> PathBuf {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../.venv-mujoco/lib");
+    let entries = std::fs::read_dir(&root).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e}; run `bash scripts/setup-mujoco.sh` (this build links its MuJoCo)",
+            root.display()
+        )
+    });
+    entries
+        .filter_map(Result::ok)
+        .map(|d| {
+            d.path()
+                .join("site-packages/gymnasium/envs/mujoco/assets")
+                .join(name)
+        })
+        .find(|p| p.is_file())
+        .unwrap_or_else(|| panic!("no gymnasium {name} under {}", root.display()))
+}
+
+#[test]
+fn the_model_is_the_gymnasium_wheels() {
+    let ours = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/env/mujoco/assets/hopper.xml");
+    let wheel = wheel_asset("hopper.xml");
+    assert_eq!(
+        std::fs::read(&ours).unwrap(),
+        std::fs::read(&wheel).unwrap(),
+        "{} differs from {}",
+        ours.display(),
+        wheel.display()
+    );
+}

@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+"""Records the Python MuJoCo envs as fixtures for the native ones.
+
+Runs MO-Gymnasium 1.3.2's `mo-hopper-v5` and `mo-hopper-2obj-v5` (Gymnasium 1.4.0,
+MuJoCo 3.17.0: the venv of scripts/setup-mujoco.sh, whose libmujoco.so.3.17.0 is
+the library the native envs link) and writes, in d3po-train/tests/data/mujoco/,
+    hopper_random.csv   default options; 1,000 random actions, the episode
+                        restarting from a fresh reset after each termination
+    hopper_options.csv  terminate_when_unhealthy=False, ctrl_cost_weight=0.002,
+                        healthy_reward=0.5, reset_noise_scale=0.1,
+                        exclude_current_positions_from_observation=False:
+                        1,000 random actions, one episode cut by the time limit
+    hopper_resets.csv   mean and std of qpos, qvel over 10,000 seeded resets
+which d3po-train/tests/mujoco_hopper.rs replays against the native envs
+(cargo test -p d3po-train --features mujoco --test mujoco_hopper).
+
+    bash scripts/setup-mujoco.sh
+    .venv-mujoco/bin/python scripts/mujoco_reference.py
+
+The two ids are stepped in lockstep from the same state with the same actions
+(their dynamics are the same; only the reward vector differs), so each step row
+carries both reward vectors. Every episode starts as the Python env's own reset
+leaves it; the row records that qpos / qvel, which the Rust side sets through
+MuJoCo (mj_resetData, qpos, qvel, mj_forward: Gymnasium's set_state) before
+comparing. Actions are fresh float64 arrays, as the bridge sends them, drawn
+uniformly from [-1.2, 1.2] so some lie outside the action box (MuJoCo clamps
+the control; the control cost is of the action as given).
+Numbers are written with repr(), which round-trips float64 exactly.
+"""
+
+import os
+import sys
+
+import gymnasium
+import mo_gymnasium as mo_gym
+import mujoco
+import numpy as np
+
+OUT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "d3po-train", "tests", "data", "mujoco")
+STEPS = 1000
+RESETS = 10_000
+
+
+def row(values):
+    return ",".join(repr(float(x)) for x in values)
+
+
+def header(f, what):
+    f.write(f"# {what}\n")
+    f.write(
+        f"# written by scripts/mujoco_reference.py: mo-gymnasium {mo_gym.__version__}, "
+        f"gymnasium {gymnasium.__version__}, mujoco {mujoco.__version__}, numpy {np.__version__}, "
+        f"python {sys.version.split()[0]}\n"
+    )
+
+
+def lockstep(path, what, kwargs, seed):
+    """Both ids, same states, same actions: `reset` and `step` rows."""
+    env3 = mo_gym.make("mo-hopper-v5", **kwargs)
+    env2 = mo_gym.make("mo-hopper-2obj-v5", **kwargs)
+    rng = np.random.default_rng(seed)
+    with open(path, "w") as f:
+        header(f, what)
+        f.write(f"# options: {' '.join(f'{k}={v}' for k, v in kwargs.items()) or '(defaults)'}\n")
+        f.write("# reset,qpos(6),qvel(6),obs | step,action(3),obs,reward mo-hopper-v5(3),"
+                "reward mo-hopper-2obj-v5(2),terminated,truncated\n")
+
+        def reset(s):
+            obs3, _ = env3.reset(seed=s)
+            qpos = env3.unwrapped.data.qpos.copy()
+            qvel = env3.unwrapped.data.qvel.copy()
+            env2.reset(seed=s)
+            env2.unwrapped.set_state(qpos, qvel)
+            f.write(f"reset,{row(qpos)},{row(qvel)},{row(obs3)}\n")
+
+        reset(seed)
+        for t in range(STEPS):
+            action = rng.uniform(-1.2, 1.2, size=3)
+            obs3, r3, term3, trunc3, _ = env3.step(action.copy())
+            obs2, r2, term2, trunc2, _ = env2.step(action.copy())
+            assert np.array_equal(obs3, obs2) and (term3, trunc3) == (term2, trunc2), t
+            assert r3.dtype == np.float32 and r2.dtype == np.float32
+            f.write(f"step,{row(action)},{row(obs3)},{row(r3)},{row(r2)},{int(term3)},{int(trunc3)}\n")
+            if (term3 or trunc3) and t + 1 < STEPS:
+                reset(None)
+
+
+def resets(path, seed):
+    env = mo_gym.make("mo-hopper-v5")
+    env.reset(seed=seed)
+    states = []
+    for _ in range(RESETS):
+        env.reset()
+        d = env.unwrapped.data
+        states.append(np.concatenate([d.qpos, d.qvel]))
+    states = np.array(states)
+    with open(path, "w") as f:
+        header(f, f"{RESETS} resets of mo-hopper-v5 (default reset_noise_scale 5e-3), seed {seed} then unseeded")
+        f.write("# count | mean,qpos(6),qvel(6) | std,qpos(6),qvel(6) (population std, ddof 0)\n")
+        f.write(f"count,{RESETS}\n")
+        f.write(f"mean,{row(states.mean(axis=0))}\n")
+        f.write(f"std,{row(states.std(axis=0))}\n")
+
+
+def main():
+    assert mujoco.__version__ == "3.17.0", mujoco.__version__
+    os.makedirs(OUT, exist_ok=True)
+    lockstep(os.path.join(OUT, "hopper_random.csv"),
+             f"{STEPS} random actions, default options, reset after each termination", {}, 1)
+    lockstep(
+        os.path.join(OUT, "hopper_options.csv"),
+        f"{STEPS} random actions, one episode (no termination) truncated by the time limit",
+        {
+            "terminate_when_unhealthy": False,
+            "ctrl_cost_weight": 0.002,
+            "healthy_reward": 0.5,
+            "reset_noise_scale": 0.1,
+            "exclude_current_positions_from_observation": False,
+        },
+        2,
+    )
+    resets(os.path.join(OUT, "hopper_resets.csv"), 3)
+
+
+if __name__ == "__main__":
+    main()
