@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Records the Python MuJoCo envs as fixtures for the native ones.
 
-Runs MO-Gymnasium 1.3.2's `mo-hopper-v5` and `mo-hopper-2obj-v5` (Gymnasium 1.4.0,
+Runs MO-Gymnasium 1.3.2's `mo-hopper-v5`, `mo-hopper-2obj-v5`, `mo-ant-v5` and
+`mo-ant-2obj-v5` (Gymnasium 1.4.0,
 MuJoCo 3.17.0: the venv of scripts/setup-mujoco.sh, whose libmujoco.so.3.17.0 is
 the library the native envs link) and writes, in d3po-train/tests/data/mujoco/,
     hopper_random.csv   default options; 1,000 random actions, the episode
@@ -11,8 +12,12 @@ the library the native envs link) and writes, in d3po-train/tests/data/mujoco/,
                         exclude_current_positions_from_observation=False:
                         1,000 random actions, one episode cut by the time limit
     hopper_resets.csv   mean and std of qpos, qvel over 10,000 seeded resets
-which d3po-train/tests/mujoco_hopper.rs replays against the native envs
-(cargo test -p d3po-train --features mujoco --test mujoco_hopper).
+    ant_random.csv, ant_options.csv, ant_resets.csv   the same for Ant (options:
+                        ctrl_cost_weight=0.1, contact_cost_weight=0.001,
+                        healthy_z_range=(0.3, 0.8), contact_force_range=(-0.5, 0.5),
+                        exclude_current_positions_from_observation=False)
+which d3po-train/tests/mujoco_envs.rs replays against the native envs
+(cargo test -p d3po-train --features mujoco --test mujoco_envs).
 
     bash scripts/setup-mujoco.sh
     .venv-mujoco/bin/python scripts/mujoco_reference.py
@@ -54,16 +59,17 @@ def header(f, what):
     )
 
 
-def lockstep(path, what, kwargs, seed):
+def lockstep(path, what, kwargs, seed, ids=("mo-hopper-v5", "mo-hopper-2obj-v5")):
     """Both ids, same states, same actions: `reset` and `step` rows."""
-    env3 = mo_gym.make("mo-hopper-v5", **kwargs)
-    env2 = mo_gym.make("mo-hopper-2obj-v5", **kwargs)
+    env3 = mo_gym.make(ids[0], **kwargs)
+    env2 = mo_gym.make(ids[1], **kwargs)
+    nq, nv, nu = env3.unwrapped.model.nq, env3.unwrapped.model.nv, env3.unwrapped.model.nu
     rng = np.random.default_rng(seed)
     with open(path, "w") as f:
         header(f, what)
         f.write(f"# options: {' '.join(f'{k}={v}' for k, v in kwargs.items()) or '(defaults)'}\n")
-        f.write("# reset,qpos(6),qvel(6),obs | step,action(3),obs,reward mo-hopper-v5(3),"
-                "reward mo-hopper-2obj-v5(2),terminated,truncated\n")
+        f.write(f"# reset,qpos({nq}),qvel({nv}),obs | step,action({nu}),obs,reward {ids[0]}(3),"
+                f"reward {ids[1]}(2),terminated,truncated\n")
 
         def reset(s):
             obs3, _ = env3.reset(seed=s)
@@ -75,7 +81,7 @@ def lockstep(path, what, kwargs, seed):
 
         reset(seed)
         for t in range(STEPS):
-            action = rng.uniform(-1.2, 1.2, size=3)
+            action = rng.uniform(-1.2, 1.2, size=nu)
             obs3, r3, term3, trunc3, _ = env3.step(action.copy())
             obs2, r2, term2, trunc2, _ = env2.step(action.copy())
             assert np.array_equal(obs3, obs2) and (term3, trunc3) == (term2, trunc2), t
@@ -85,8 +91,8 @@ def lockstep(path, what, kwargs, seed):
                 reset(None)
 
 
-def resets(path, seed):
-    env = mo_gym.make("mo-hopper-v5")
+def resets(path, seed, env_id="mo-hopper-v5", noise="default reset_noise_scale 5e-3"):
+    env = mo_gym.make(env_id)
     env.reset(seed=seed)
     states = []
     for _ in range(RESETS):
@@ -95,8 +101,8 @@ def resets(path, seed):
         states.append(np.concatenate([d.qpos, d.qvel]))
     states = np.array(states)
     with open(path, "w") as f:
-        header(f, f"{RESETS} resets of mo-hopper-v5 (default reset_noise_scale 5e-3), seed {seed} then unseeded")
-        f.write("# count | mean,qpos(6),qvel(6) | std,qpos(6),qvel(6) (population std, ddof 0)\n")
+        header(f, f"{RESETS} resets of {env_id} ({noise}), seed {seed} then unseeded")
+        f.write("# count | mean,qpos,qvel | std,qpos,qvel (population std, ddof 0)\n")
         f.write(f"count,{RESETS}\n")
         f.write(f"mean,{row(states.mean(axis=0))}\n")
         f.write(f"std,{row(states.std(axis=0))}\n")
@@ -120,6 +126,23 @@ def main():
         2,
     )
     resets(os.path.join(OUT, "hopper_resets.csv"), 3)
+    ants = ("mo-ant-v5", "mo-ant-2obj-v5")
+    lockstep(os.path.join(OUT, "ant_random.csv"),
+             f"{STEPS} random actions, default options, reset after each termination", {}, 4, ants)
+    lockstep(
+        os.path.join(OUT, "ant_options.csv"),
+        f"{STEPS} random actions, options, reset after each termination",
+        {
+            "ctrl_cost_weight": 0.1,
+            "contact_cost_weight": 0.001,
+            "healthy_z_range": (0.3, 0.8),
+            "contact_force_range": (-0.5, 0.5),
+            "exclude_current_positions_from_observation": False,
+        },
+        5,
+        ants,
+    )
+    resets(os.path.join(OUT, "ant_resets.csv"), 6, "mo-ant-v5", "default reset_noise_scale 0.1")
 
 
 if __name__ == "__main__":

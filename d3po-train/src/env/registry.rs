@@ -12,7 +12,7 @@
 //! id is unknown, whether or not Python could run, and then what the bridge
 //! said (not registered with Gymnasium, or why it could not ask).
 //!
-//! The MuJoCo ids (`mo-hopper-v5`, …) are native: built with the cargo
+//! The MuJoCo ids (`mo-hopper-v5`, `mo-ant-v5`, …) are native: built with the cargo
 //! feature `mujoco` they are [`super::mujoco`]'s envs; without it, asking for
 //! one is an error that names the feature and `scripts/setup-mujoco.sh` (and
 //! `gym:ID`, the Python env, which needs neither).
@@ -92,12 +92,22 @@ const ENTRIES: &[Entry] = &[
         max_episode_steps: Some(1000),
         build: mujoco_builds::hopper_2obj,
     },
+    Entry {
+        id: "mo-ant-v5",
+        max_episode_steps: Some(1000),
+        build: mujoco_builds::ant,
+    },
+    Entry {
+        id: "mo-ant-2obj-v5",
+        max_episode_steps: Some(1000),
+        build: mujoco_builds::ant_2obj,
+    },
 ];
 
 /// The MuJoCo entries' constructors, with the `mujoco` feature.
 #[cfg(feature = "mujoco")]
 mod mujoco_builds {
-    use super::super::mujoco::Hopper;
+    use super::super::mujoco::{Ant, Hopper};
     use super::{EnvError, EnvOptions, MoEnv, boxed};
 
     pub(super) fn hopper(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
@@ -105,6 +115,12 @@ mod mujoco_builds {
     }
     pub(super) fn hopper_2obj(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
         boxed(Hopper::from_options("mo-hopper-2obj-v5", false, o))
+    }
+    pub(super) fn ant(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        boxed(Ant::from_options("mo-ant-v5", true, o))
+    }
+    pub(super) fn ant_2obj(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        boxed(Ant::from_options("mo-ant-2obj-v5", false, o))
     }
 }
 
@@ -126,6 +142,12 @@ mod mujoco_builds {
     }
     pub(super) fn hopper_2obj(_: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
         Err(needs_feature("mo-hopper-2obj-v5"))
+    }
+    pub(super) fn ant(_: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        Err(needs_feature("mo-ant-v5"))
+    }
+    pub(super) fn ant_2obj(_: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        Err(needs_feature("mo-ant-2obj-v5"))
     }
 }
 
@@ -231,7 +253,12 @@ mod tests {
     #[cfg(not(feature = "mujoco"))]
     #[test]
     fn mujoco_ids_without_the_feature_name_it_and_the_script() {
-        for id in ["mo-hopper-v5", "mo-hopper-2obj-v5"] {
+        for id in [
+            "mo-hopper-v5",
+            "mo-hopper-2obj-v5",
+            "mo-ant-v5",
+            "mo-ant-2obj-v5",
+        ] {
             assert_eq!(python_id(id), None, "{id} must not fall through to Python");
             match make(id, EnvOptions::new()) {
                 Err(e) => {

@@ -13,7 +13,7 @@
 //!   is false, 12 then) and `clip(qvel, −10, 10)` (6).
 //! * Reward terms (Gymnasium's `info`): `x_velocity = Δx / dt`,
 //!   `z_distance_from_origin = qpos[1] − init_qpos[1]`,
-//!   `reward_ctrl = −ctrl_cost_weight · Σ aᵢ²` (summed in order), and
+//!   `reward_ctrl = −ctrl_cost_weight · Σ aᵢ²` (NumPy's summation order), and
 //!   `reward_survive = healthy_reward` if healthy, else 0.
 //!   MO-Gymnasium's vector, float32: with `cost_objective` (mo-hopper-v5)
 //!   `[x_velocity, 10·z_distance, reward_ctrl / ctrl_cost_weight] +
@@ -46,6 +46,7 @@
 use rand_chacha::ChaCha8Rng;
 
 use super::sim::Sim;
+use super::{numpy_sum, parse_range};
 use crate::env::checks::{check_len, clip_continuous};
 use crate::env::seeding;
 use crate::env::{Action, ActionSpace, BoxSpace, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo};
@@ -113,17 +114,6 @@ const OPTIONS: &[&str] = &[
     "frame_skip",
 ];
 
-/// `lo,hi` (brackets allowed, as Python prints a tuple), `inf` spelled out.
-fn parse_range(v: &str) -> Option<(f64, f64)> {
-    let inner = v.trim_matches(|c| matches!(c, '(' | ')' | '[' | ']'));
-    let (lo, hi) = inner.split_once(',')?;
-    let (lo, hi) = (
-        lo.trim().parse::<f64>().ok()?,
-        hi.trim().parse::<f64>().ok()?,
-    );
-    (!lo.is_nan() && !hi.is_nan()).then_some((lo, hi))
-}
-
 /// The MO-Gymnasium Hopper.
 pub struct Hopper {
     spec: EnvSpec,
@@ -131,6 +121,7 @@ pub struct Hopper {
     sim: Sim,
     rng: ChaCha8Rng,
     ctrl: Vec<f64>,
+    squares: Vec<f64>,
     active: bool,
 }
 
@@ -168,6 +159,7 @@ impl Hopper {
         };
         Ok(Hopper {
             ctrl: vec![0.0; sim.nu()],
+            squares: Vec::with_capacity(sim.nu()),
             spec,
             config,
             sim,
@@ -326,8 +318,7 @@ impl MoEnv for Hopper {
         self.sim.step(&self.ctrl);
         let x_velocity = (self.sim.qpos()[0] - x_before) / self.sim.dt();
         let height = 10.0 * (self.sim.qpos()[1] - self.sim.init_qpos()[1]);
-        // `np.sum(np.square(action))`: NumPy adds fewer than 8 terms in order.
-        let sum_sq = raw.iter().fold(0.0, |s, &a| s + a * a);
+        let sum_sq = numpy_sum::sum_of_squares(raw, &mut self.squares);
         let reward_ctrl = -(self.config.ctrl_cost_weight * sum_sq);
         let healthy = self.is_healthy();
         // Python's `bool * float`: 0.0 · h keeps the sign of a negative h.

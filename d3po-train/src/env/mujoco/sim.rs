@@ -10,12 +10,13 @@
 //! * step (`do_simulation`): `ctrl ← action`, `mj_step` `frame_skip` times,
 //!   then `mj_rnePostConstraint`. That last call only fills `cacc`,
 //!   `cfrc_int` and `cfrc_ext` (contact forces), which the dynamics never
-//!   read: an env that observes contact forces (Ant) will add it; Hopper
-//!   skips it.
+//!   read: an env that observes contact forces (Ant) makes it
+//!   ([`Sim::rne_post_constraint`]); Hopper skips it.
 
 use mujoco_rs::prelude::{MjData, MjModel};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use rand_distr::StandardNormal;
 
 use crate::env::EnvError;
 
@@ -91,6 +92,43 @@ impl Sim {
         let qpos: Vec<f64> = self.init_qpos.iter().map(|&x| uniform(rng, x)).collect();
         let qvel: Vec<f64> = self.init_qvel.iter().map(|&x| uniform(rng, x)).collect();
         self.reset_to(&qpos, &qvel);
+    }
+
+    /// Ant's and Humanoid's `reset_model` noise: positions `init + U(−scale,
+    /// scale)` as in [`Sim::reset_uniform`], velocities `init + scale · N(0, 1)`.
+    pub(crate) fn reset_uniform_normal(&mut self, rng: &mut ChaCha8Rng, scale: f64) {
+        let qpos: Vec<f64> = self
+            .init_qpos
+            .iter()
+            .map(|&x| x + (-scale + 2.0 * scale * rng.random::<f64>()))
+            .collect();
+        let qvel: Vec<f64> = self
+            .init_qvel
+            .iter()
+            .map(|&x| x + scale * rng.sample::<f64, _>(StandardNormal))
+            .collect();
+        self.reset_to(&qpos, &qvel);
+    }
+
+    /// `mj_rnePostConstraint`: fills `cacc`, `cfrc_int` and `cfrc_ext` for
+    /// the state reached (Gymnasium calls it after every `do_simulation`).
+    pub(crate) fn rne_post_constraint(&mut self) {
+        self.data.rne_post_constraint();
+    }
+
+    /// Cartesian position of body `body`'s frame (`data.xpos`).
+    pub(crate) fn xpos(&self, body: usize) -> [f64; 3] {
+        self.data.xpos()[body]
+    }
+
+    /// Number of bodies, the world (0) included.
+    pub(crate) fn nbody(&self) -> usize {
+        self.data.xpos().len()
+    }
+
+    /// Com-based external forces per body (`data.cfrc_ext`, 6 per body).
+    pub(crate) fn cfrc_ext(&self) -> &[[f64; 6]] {
+        self.data.cfrc_ext()
     }
 
     /// `do_simulation`: sets the controls (MuJoCo clamps them to

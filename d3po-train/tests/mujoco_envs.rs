@@ -1,12 +1,12 @@
-//! The native Hopper (`mo-hopper-v5`, `mo-hopper-2obj-v5`, feature `mujoco`)
-//! against the Python env: MO-Gymnasium 1.3.2 on Gymnasium 1.4.0 and MuJoCo
+//! The native MuJoCo envs (feature `mujoco`: `mo-hopper-v5`,
+//! `mo-hopper-2obj-v5`, `mo-ant-v5`, `mo-ant-2obj-v5`) against the Python ones: MO-Gymnasium 1.3.2 on Gymnasium 1.4.0 and MuJoCo
 //! 3.17.0, recorded by `scripts/mujoco_reference.py` into `data/mujoco/`
 //! (the venv of `scripts/setup-mujoco.sh`, whose MuJoCo library is the one
 //! this build links). Run:
 //!
 //! ```sh
 //! bash scripts/setup-mujoco.sh
-//! cargo test -p d3po-train --features mujoco --test mujoco_hopper
+//! cargo test -p d3po-train --features mujoco --test mujoco_envs
 //! ```
 //!
 //! From each recorded reset state (set through MuJoCo, as Gymnasium's
@@ -19,13 +19,53 @@
 
 use std::path::{Path, PathBuf};
 
-use d3po_train::env::mujoco::Hopper;
+use d3po_train::env::mujoco::{Ant, Hopper};
 use d3po_train::env::registry::{self, make, registered_limit};
 use d3po_train::env::{Action, EnvError, EnvOptions, MoEnv};
 
 const RANDOM: &str = include_str!("data/mujoco/hopper_random.csv");
 const OPTIONS: &str = include_str!("data/mujoco/hopper_options.csv");
 const RESETS: &str = include_str!("data/mujoco/hopper_resets.csv");
+const ANT_RANDOM: &str = include_str!("data/mujoco/ant_random.csv");
+const ANT_OPTIONS: &str = include_str!("data/mujoco/ant_options.csv");
+const ANT_RESETS: &str = include_str!("data/mujoco/ant_resets.csv");
+
+/// What the replay needs beyond `MoEnv`: the state, and setting it.
+trait Native: MoEnv {
+    fn build(id: &str, cost_objective: bool, options: EnvOptions) -> Result<Self, EnvError>
+    where
+        Self: Sized;
+    fn set_state(&mut self, qpos: &[f64], qvel: &[f64], obs: &mut [f64]) -> Result<(), EnvError>;
+    fn state(&self) -> (&[f64], &[f64]);
+}
+
+impl Native for Hopper {
+    fn build(id: &str, cost_objective: bool, options: EnvOptions) -> Result<Self, EnvError> {
+        Hopper::from_options(id, cost_objective, options)
+    }
+    fn set_state(&mut self, qpos: &[f64], qvel: &[f64], obs: &mut [f64]) -> Result<(), EnvError> {
+        self.reset_to_state(qpos, qvel, obs)
+    }
+    fn state(&self) -> (&[f64], &[f64]) {
+        (self.qpos(), self.qvel())
+    }
+}
+
+impl Native for Ant {
+    fn build(id: &str, cost_objective: bool, options: EnvOptions) -> Result<Self, EnvError> {
+        Ant::from_options(id, cost_objective, options)
+    }
+    fn set_state(&mut self, qpos: &[f64], qvel: &[f64], obs: &mut [f64]) -> Result<(), EnvError> {
+        self.reset_to_state(qpos, qvel, obs)
+    }
+    fn state(&self) -> (&[f64], &[f64]) {
+        (self.qpos(), self.qvel())
+    }
+}
+
+/// Model sizes: (nq, nv, nu).
+const HOPPER: (usize, usize, usize) = (6, 6, 3);
+const ANT: (usize, usize, usize) = (15, 14, 8);
 
 /// Largest relative error allowed, |native − python| / max(|python|, 1e-12).
 const TOLERANCE: f64 = 1e-6;
@@ -57,7 +97,7 @@ enum Row {
     },
 }
 
-fn rows(csv: &str, obs_dim: usize) -> Vec<Row> {
+fn rows(csv: &str, (nq, nv, nu): (usize, usize, usize), obs_dim: usize) -> Vec<Row> {
     csv.lines()
         .filter(|l| !l.starts_with('#') && !l.is_empty())
         .map(|line| {
@@ -65,22 +105,23 @@ fn rows(csv: &str, obs_dim: usize) -> Vec<Row> {
             match fields[0] {
                 "reset" => {
                     let v = numbers(&fields[1..]);
-                    assert_eq!(v.len(), 12 + obs_dim, "{line}");
+                    assert_eq!(v.len(), nq + nv + obs_dim, "{line}");
                     Row::Reset {
-                        qpos: v[..6].to_vec(),
-                        qvel: v[6..12].to_vec(),
-                        obs: v[12..].to_vec(),
+                        qpos: v[..nq].to_vec(),
+                        qvel: v[nq..nq + nv].to_vec(),
+                        obs: v[nq + nv..].to_vec(),
                     }
                 }
                 "step" => {
                     let n = fields.len();
                     let v = numbers(&fields[1..n - 2]);
-                    assert_eq!(v.len(), 3 + obs_dim + 5, "{line}");
+                    assert_eq!(v.len(), nu + obs_dim + 5, "{line}");
+                    let o = nu + obs_dim;
                     Row::Step {
-                        action: v[..3].to_vec(),
-                        obs: v[3..3 + obs_dim].to_vec(),
-                        reward3: v[3 + obs_dim..6 + obs_dim].to_vec(),
-                        reward2: v[6 + obs_dim..].to_vec(),
+                        action: v[..nu].to_vec(),
+                        obs: v[nu..o].to_vec(),
+                        reward3: v[o..o + 3].to_vec(),
+                        reward2: v[o + 3..].to_vec(),
                         terminated: fields[n - 2] == "1",
                         truncated: fields[n - 1] == "1",
                     }
@@ -114,12 +155,17 @@ fn relative_error(native: &[f64], python: &[f64]) -> f64 {
 }
 
 /// Replays `csv` on the native `id` built with `options`; returns the worst errors.
-fn replay(id: &str, options: &[(&str, &str)], csv: &str) -> Worst {
-    let cost_objective = id == "mo-hopper-v5";
+fn replay<E: Native>(
+    id: &str,
+    sizes: (usize, usize, usize),
+    options: &[(&str, &str)],
+    csv: &str,
+) -> Worst {
+    let cost_objective = !id.contains("2obj");
     let opts = options
         .iter()
         .fold(EnvOptions::new(), |o, (k, v)| o.with(k, v));
-    let mut env = Hopper::from_options(id, cost_objective, opts).unwrap();
+    let mut env = E::build(id, cost_objective, opts).unwrap();
     let obs_dim = env.spec().obs_dim();
     let limit = registered_limit(id)
         .flatten()
@@ -128,14 +174,14 @@ fn replay(id: &str, options: &[(&str, &str)], csv: &str) -> Worst {
     let mut obs = vec![0.0; obs_dim];
     let mut reward = vec![0.0; env.spec().reward_dim()];
     let (mut worst, mut steps, mut elapsed, mut episodes) = (Worst::default(), 0, 0, 0);
-    for row in rows(csv, obs_dim) {
+    for row in rows(csv, sizes, obs_dim) {
         match row {
             Row::Reset {
                 qpos,
                 qvel,
                 obs: expected,
             } => {
-                env.reset_to_state(&qpos, &qvel, &mut obs).unwrap();
+                env.set_state(&qpos, &qvel, &mut obs).unwrap();
                 worst.obs = worst.obs.max(relative_error(&obs, &expected));
                 assert!(
                     relative_error(&obs, &expected) <= TOLERANCE,
@@ -184,11 +230,30 @@ fn replay(id: &str, options: &[(&str, &str)], csv: &str) -> Worst {
 #[test]
 fn random_actions_match_python_with_terminations() {
     for id in ["mo-hopper-v5", "mo-hopper-2obj-v5"] {
-        replay(id, &[], RANDOM);
+        replay::<Hopper>(id, HOPPER, &[], RANDOM);
     }
-    // The recording must exercise termination, or the flags are untested.
-    let resets = RANDOM.lines().filter(|l| l.starts_with("reset")).count();
-    assert!(resets > 10, "only {resets} episodes");
+    for id in ["mo-ant-v5", "mo-ant-2obj-v5"] {
+        replay::<Ant>(id, ANT, &[], ANT_RANDOM);
+    }
+    // The recordings must exercise termination, or the flags are untested.
+    for (csv, least) in [(RANDOM, 10), (ANT_RANDOM, 2), (ANT_OPTIONS, 10)] {
+        let resets = csv.lines().filter(|l| l.starts_with("reset")).count();
+        assert!(resets > least, "only {resets} episodes");
+    }
+}
+
+#[test]
+fn ant_options_match_python() {
+    let options = [
+        ("ctrl_cost_weight", "0.1"),
+        ("contact_cost_weight", "0.001"),
+        ("healthy_z_range", "0.3,0.8"),
+        ("contact_force_range", "(-0.5, 0.5)"),
+        ("exclude_current_positions_from_observation", "false"),
+    ];
+    for id in ["mo-ant-v5", "mo-ant-2obj-v5"] {
+        replay::<Ant>(id, ANT, &options, ANT_OPTIONS);
+    }
 }
 
 #[test]
@@ -201,7 +266,7 @@ fn options_match_python_over_a_truncated_episode() {
         ("exclude_current_positions_from_observation", "false"),
     ];
     for id in ["mo-hopper-v5", "mo-hopper-2obj-v5"] {
-        replay(id, &options, OPTIONS);
+        replay::<Hopper>(id, HOPPER, &options, OPTIONS);
     }
 }
 
@@ -213,61 +278,146 @@ fn stats_row<'a>(csv: &'a str, kind: &str) -> Vec<&'a str> {
     line.split(',').skip(1).collect()
 }
 
-#[test]
-fn reset_distribution_matches_python_and_the_closed_form() {
-    let n: usize = stats_row(RESETS, "count")[0].parse().unwrap();
-    let py_mean = numbers(&stats_row(RESETS, "mean"));
-    let py_std = numbers(&stats_row(RESETS, "std"));
-    let mut env = Hopper::from_options("mo-hopper-v5", true, EnvOptions::new()).unwrap();
-    let mut obs = vec![0.0; 11];
-    let (mut sum, mut sum_sq) = (vec![0.0; 12], vec![0.0; 12]);
-    env.reset(Some(3), &mut obs).unwrap();
+/// Mean and std over `n` resets of `env` (seeded once), per state coordinate.
+fn reset_moments<E: Native>(env: &mut E, n: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
+    let mut obs = vec![0.0; env.spec().obs_dim()];
+    env.reset(Some(seed), &mut obs).unwrap();
+    let dim = {
+        let (q, v) = env.state();
+        q.len() + v.len()
+    };
+    let (mut sum, mut sum_sq) = (vec![0.0; dim], vec![0.0; dim]);
     for _ in 0..n {
         env.reset(None, &mut obs).unwrap();
-        for (k, &x) in env.qpos().iter().chain(env.qvel()).enumerate() {
+        let (q, v) = env.state();
+        for (k, &x) in q.iter().chain(v).enumerate() {
             sum[k] += x;
             sum_sq[k] += x * x;
         }
     }
-    // U(init − s, init + s): mean init, std s/√3. init_qpos = [0, 1.25, 0, 0, 0, 0].
-    let s = 5e-3;
-    let sigma = s / 3f64.sqrt();
-    // Sampling error: mean σ/√n; std of a uniform's sample std ≈ 0.447σ/√n.
-    let se_mean = sigma / (n as f64).sqrt();
-    let se_std = 0.447 * sigma / (n as f64).sqrt();
-    for k in 0..12 {
-        let mean = sum[k] / n as f64;
-        let std = (sum_sq[k] / n as f64 - mean * mean).sqrt();
-        let init = if k == 1 { 1.25 } else { 0.0 };
-        // Against the closed form: 5 standard errors.
+    let mean: Vec<f64> = sum.iter().map(|s| s / n as f64).collect();
+    let std = sum_sq
+        .iter()
+        .zip(&mean)
+        .map(|(s, m)| (s / n as f64 - m * m).sqrt())
+        .collect();
+    (mean, std)
+}
+
+/// Checks the native reset moments against the closed form (`init`, per-
+/// coordinate σ and the std's standard error factor) and Python's sample,
+/// within 5 standard errors (√2 wider for the difference of two samples).
+fn check_moments(
+    name: &str,
+    (mean, std): (&[f64], &[f64]),
+    init: &[f64],
+    sigma: &[f64],
+    std_se_factor: &[f64],
+    csv: &str,
+) {
+    let n: usize = stats_row(csv, "count")[0].parse().unwrap();
+    let py_mean = numbers(&stats_row(csv, "mean"));
+    let py_std = numbers(&stats_row(csv, "std"));
+    assert_eq!(py_mean.len(), mean.len());
+    let root_n = (n as f64).sqrt();
+    let sqrt2 = 2f64.sqrt();
+    for k in 0..mean.len() {
+        let se_mean = sigma[k] / root_n;
+        let se_std = std_se_factor[k] * sigma[k] / root_n;
+        let (m, s) = (mean[k], std[k]);
         assert!(
-            (mean - init).abs() < 5.0 * se_mean,
-            "coordinate {k}: mean {mean}"
+            (m - init[k]).abs() < 5.0 * se_mean,
+            "{name} {k}: mean {m} vs {}",
+            init[k]
         );
         assert!(
-            (std - sigma).abs() < 5.0 * se_std,
-            "coordinate {k}: std {std}"
+            (s - sigma[k]).abs() < 5.0 * se_std,
+            "{name} {k}: std {s} vs {}",
+            sigma[k]
         );
-        // Against Python's sample: the difference of two samples, √2 times wider.
-        let sqrt2 = 2f64.sqrt();
         assert!(
-            (mean - py_mean[k]).abs() < 5.0 * sqrt2 * se_mean,
-            "coordinate {k}: mean {mean} vs Python {}",
+            (m - py_mean[k]).abs() < 5.0 * sqrt2 * se_mean,
+            "{name} {k}: mean {m} vs Python {}",
             py_mean[k]
         );
         assert!(
-            (std - py_std[k]).abs() < 5.0 * sqrt2 * se_std,
-            "coordinate {k}: std {std} vs Python {}",
+            (s - py_std[k]).abs() < 5.0 * sqrt2 * se_std,
+            "{name} {k}: std {s} vs Python {}",
             py_std[k]
         );
     }
 }
 
+// Standard error of a sample std, in units of σ/√n: √((κ − 1)/4) for
+// kurtosis κ, 9/5 for a uniform (0.447), 3 for a normal (0.707).
+const UNIFORM_STD_SE: f64 = 0.447;
+const NORMAL_STD_SE: f64 = 0.707;
+
+#[test]
+fn reset_distribution_matches_python_and_the_closed_form() {
+    // Hopper: U(init − s, init + s) for qpos and qvel, s = 5e-3, σ = s/√3;
+    // init_qpos = [0, 1.25, 0, 0, 0, 0], init_qvel = 0.
+    let n: usize = stats_row(RESETS, "count")[0].parse().unwrap();
+    let mut hopper = Hopper::from_options("mo-hopper-v5", true, EnvOptions::new()).unwrap();
+    let (mean, std) = reset_moments(&mut hopper, n, 3);
+    let mut init = vec![0.0; 12];
+    init[1] = 1.25;
+    check_moments(
+        "hopper",
+        (&mean, &std),
+        &init,
+        &[5e-3 / 3f64.sqrt(); 12],
+        &[UNIFORM_STD_SE; 12],
+        RESETS,
+    );
+
+    // Ant: qpos U(init − s, init + s), s = 0.1; qvel init + s·N(0, 1).
+    // init_qpos = [0, 0, 0.75, 1, 0, 0, 0, 0 × 8] (the torso's free joint).
+    let n: usize = stats_row(ANT_RESETS, "count")[0].parse().unwrap();
+    let mut ant = Ant::from_options("mo-ant-v5", true, EnvOptions::new()).unwrap();
+    let (mean, std) = reset_moments(&mut ant, n, 6);
+    let mut init = vec![0.0; 29];
+    (init[2], init[3]) = (0.75, 1.0);
+    let sigma: Vec<f64> = (0..29)
+        .map(|k| if k < 15 { 0.1 / 3f64.sqrt() } else { 0.1 })
+        .collect();
+    let se: Vec<f64> = (0..29)
+        .map(|k| {
+            if k < 15 {
+                UNIFORM_STD_SE
+            } else {
+                NORMAL_STD_SE
+            }
+        })
+        .collect();
+    check_moments("ant", (&mean, &std), &init, &sigma, &se, ANT_RESETS);
+}
+
 #[test]
 fn plain_ids_are_native_and_gym_ids_python() {
-    for (id, dim, objectives) in [
-        ("mo-hopper-v5", 3, vec!["forward", "height", "energy"]),
-        ("mo-hopper-2obj-v5", 2, vec!["forward", "height"]),
+    for (id, obs_dim, actions, dim, objectives) in [
+        (
+            "mo-hopper-v5",
+            11,
+            3,
+            3,
+            vec!["forward", "height", "energy"],
+        ),
+        ("mo-hopper-2obj-v5", 11, 3, 2, vec!["forward", "height"]),
+        (
+            "mo-ant-v5",
+            105,
+            8,
+            3,
+            vec!["x_velocity", "y_velocity", "energy"],
+        ),
+        (
+            "mo-ant-2obj-v5",
+            105,
+            8,
+            2,
+            vec!["x_velocity", "y_velocity"],
+        ),
     ] {
         assert_eq!(registry::python_id(id), None, "{id} is native");
         assert_eq!(
@@ -277,10 +427,10 @@ fn plain_ids_are_native_and_gym_ids_python() {
         );
         let env = make(id, EnvOptions::new()).unwrap();
         let s = env.spec();
-        assert_eq!(s.obs_dim(), 11);
+        assert_eq!(s.obs_dim(), obs_dim);
         assert_eq!(s.reward_dim(), dim);
         assert_eq!(s.objectives, objectives);
-        assert_eq!(s.action_space.len(), 3);
+        assert_eq!(s.action_space.len(), actions);
         assert_eq!(s.max_episode_steps, Some(1000));
         // The bridge's metadata for these ids (the paper's App. I).
         assert_eq!(s.ref_point, vec![-100.0; dim]);
@@ -337,14 +487,18 @@ fn wheel_asset(name: &str) -> PathBuf {
 }
 
 #[test]
-fn the_model_is_the_gymnasium_wheels() {
-    let ours = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/env/mujoco/assets/hopper.xml");
-    let wheel = wheel_asset("hopper.xml");
-    assert_eq!(
-        std::fs::read(&ours).unwrap(),
-        std::fs::read(&wheel).unwrap(),
-        "{} differs from {}",
-        ours.display(),
-        wheel.display()
-    );
+fn the_models_are_the_gymnasium_wheels() {
+    for name in ["hopper.xml", "ant.xml"] {
+        let ours = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("src/env/mujoco/assets")
+            .join(name);
+        let wheel = wheel_asset(name);
+        assert_eq!(
+            std::fs::read(&ours).unwrap(),
+            std::fs::read(&wheel).unwrap(),
+            "{} differs from {}",
+            ours.display(),
+            wheel.display()
+        );
+    }
 }
