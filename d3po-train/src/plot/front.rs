@@ -141,7 +141,7 @@ pub fn front_plot_svg(plot: &FrontPlot) -> String {
                 w: cell.0,
                 h: cell.1,
             };
-            scatter(&mut svg, plot, outer, (i, j), d == 2, &mut notes);
+            scatter(&mut svg, plot, outer, (i, j), &mut notes);
         }
     }
     notes.dedup();
@@ -276,7 +276,6 @@ fn scatter(
     plot: &FrontPlot,
     outer: Rect,
     (i, j): (usize, usize),
-    big: bool,
     notes: &mut Vec<String>,
 ) {
     let data = || plot.series.iter().flat_map(|s| s.points.iter());
@@ -313,9 +312,8 @@ fn scatter(
     }
     let x = Scale::fit(xr, 0.0, 1.0);
     let y = Scale::fit(yr, 0.0, 1.0);
-    // The big 2-d panel has the picture's title above it; pair panels are
-    // named by their axes.
-    let _ = big;
+    // Panels have no title of their own: the picture's title is above them
+    // and pair panels are named by their axes.
     let panel = Panel::draw(
         svg,
         outer,
