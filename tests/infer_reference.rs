@@ -150,6 +150,10 @@ fn shapes() -> Vec<(&'static str, Shape)> {
         ("tanh-squash", tanh_squash),
         ("relu-3-layers", relu),
         ("odd-widths", Shape::continuous(1, 1, &[7, 130], 97)),
+        // First layers narrower than a wide block, with observations left
+        // over after the accumulator sets (once read the ω rows for them).
+        ("narrow-first-layer", Shape::continuous(29, 9, &[8], 23)),
+        ("narrow-24", Shape::discrete(13, 3, &[24, 8], 5)),
     ]
 }
 

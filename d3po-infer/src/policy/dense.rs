@@ -154,6 +154,10 @@ pub(crate) fn dense(x: &[f32], w: &[f32], b: &[f32], y: &mut [f32]) {
 #[inline]
 pub(crate) fn add(x: &[f32], w: &[f32], base: Option<&[f32]>, y: &mut [f32]) {
     let out = y.len();
+    // Exactly the rows of `x`: the first layer passes a window that can run
+    // on into the preference's rows, and the blocks find the rows of their
+    // remainder inputs (`x.len() % K`) from the end of `w`.
+    let w = &w[..x.len() * out];
     let at = |col, skip| Columns { out, col, skip };
     let mut col = 0;
     while col + WIDE <= out {
@@ -188,6 +192,33 @@ pub(crate) fn add(x: &[f32], w: &[f32], base: Option<&[f32]>, y: &mut [f32]) {
 #[cfg(test)]
 mod tests {
     use super::dense;
+
+    /// The first layer's call: `w` runs on past `x`'s rows (into the
+    /// preference's), and only `x.len()` of them may be read. Widths that
+    /// use several accumulator sets with inputs left over once failed.
+    #[test]
+    fn reads_only_the_rows_of_its_inputs() {
+        for (inp, extra, out) in [(29, 9, 8), (29, 9, 23), (5, 2, 4), (13, 3, 24), (3, 1, 9)] {
+            let x: Vec<f32> = (0..inp).map(|i| (i as f32 * 0.37).sin()).collect();
+            let w: Vec<f32> = (0..(inp + extra) * out)
+                .map(|k| (k as f32 * 0.11).cos())
+                .collect();
+            let b: Vec<f32> = (0..out).map(|o| o as f32 * 0.01).collect();
+            let mut y = vec![0.0; out];
+            super::add(&x, &w, Some(&b), &mut y);
+            for o in 0..out {
+                let r: f64 = b[o] as f64
+                    + (0..inp)
+                        .map(|i| x[i] as f64 * w[i * out + o] as f64)
+                        .sum::<f64>();
+                assert!(
+                    (y[o] as f64 - r).abs() < 1e-4,
+                    "{inp}+{extra}x{out} col {o}: {} vs {r}",
+                    y[o]
+                );
+            }
+        }
+    }
 
     #[test]
     fn matches_naive_for_awkward_widths() {
