@@ -13,11 +13,18 @@
 //!   model file ([`algo::export`]); [`plot`] — front SVGs.
 //! * [`progress`] — progress reports of long computations (filter, HV).
 //!
-//! Features: `demo` (the live demo: axum, tokio, iceoryx2) and `cli` (the
-//! `d3po-train` binary: clap, and `demo`), both on by default. The library
-//! alone needs neither: `default-features = false`.
+//! * [`cli`] (feature `cli`) — the `d3po-train` command line, shared by the
+//!   binary and the Python package.
+//!
+//! Features: `cli` (the command line: clap, signal-hook), `demo` (the live
+//! demo and the `demo`/`pref` verbs: axum, tokio, iceoryx2), both on by
+//! default; `mujoco` (native MuJoCo envs), `python` is not a feature: the
+//! Python extension is its own crate (`d3po-train/python`). The library
+//! alone needs none: `default-features = false`.
 
 pub mod algo;
+#[cfg(feature = "cli")]
+pub mod cli;
 #[cfg(feature = "demo")]
 pub mod demo;
 pub mod dominance;

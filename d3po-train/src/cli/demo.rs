@@ -1,15 +1,15 @@
 //! `d3po-train demo --model FILE [--env ID] [--port P]`: the live web demo,
 //! and `demo-policy` (hidden), the policy process it starts and supervises.
-//! See `d3po_train::demo` for the design.
+//! See `crate::demo` for the design.
 
 use std::net::IpAddr;
 use std::path::PathBuf;
 
+use crate::demo::ipc::ServiceNames;
+use crate::demo::policy::{self, PolicyOptions};
+use crate::demo::server::{self, ServerOptions};
+use crate::env::EnvOptions;
 use clap::Args;
-use d3po_train::demo::ipc::ServiceNames;
-use d3po_train::demo::policy::{self, PolicyOptions};
-use d3po_train::demo::server::{self, ServerOptions};
-use d3po_train::env::EnvOptions;
 
 /// Arguments of `demo`.
 #[derive(Args)]
@@ -91,7 +91,7 @@ pub struct DemoPolicyArgs {
 /// Runs `demo-policy`.
 pub fn run_policy(args: DemoPolicyArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
-        d3po_train::demo::wire::SPEED_RANGE.contains(&args.speed),
+        crate::demo::wire::SPEED_RANGE.contains(&args.speed),
         "--speed out of range"
     );
     policy::run(PolicyOptions {

@@ -14,12 +14,12 @@ use std::fmt::Write as _;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
-use clap::{ArgGroup, Args, Subcommand};
-use d3po_train::env::{
+use crate::env::{
     Action, ActionSpace, BatchActions, EnvError, EnvOptions, EnvSpec, MoEnv, VectorEnv, ids, make,
     registry,
 };
+use anyhow::{Context, bail};
+use clap::{ArgGroup, Args, Subcommand};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -339,7 +339,7 @@ fn rollout(args: &RolloutArgs) -> anyhow::Result<()> {
 }
 
 fn bench(args: &BenchArgs) -> anyhow::Result<()> {
-    use d3po_train::algo::config::limits::MAX_NUM_ENVS;
+    use crate::algo::config::limits::MAX_NUM_ENVS;
     const MAX_BENCH_STEPS: usize = 1 << 40;
     if !(1..=MAX_NUM_ENVS).contains(&args.envs) {
         bail!(

@@ -1,11 +1,11 @@
 //! `d3po-train eval --model FILE --env ID`: the evaluation protocol on a
 //! saved model, run by d3po-infer exactly as a deployment would.
 
+use crate::env::{EnvOptions, make};
+use crate::eval::policy_eval::{CheckedModel, Protocol, evaluate, evaluate_protocol};
+use crate::eval::weights::PreferenceSet;
 use anyhow::{Context, ensure};
 use clap::{Args, ValueEnum};
-use d3po_train::env::{EnvOptions, make};
-use d3po_train::eval::policy_eval::{CheckedModel, Protocol, evaluate, evaluate_protocol};
-use d3po_train::eval::weights::PreferenceSet;
 use std::path::PathBuf;
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -54,11 +54,14 @@ pub struct EvalArgs {
     /// Write a plot of the front (SVG) here.
     #[arg(long, value_name = "FILE.svg")]
     plot: Option<PathBuf>,
+    /// No summary on stdout (the report goes to `--out` only).
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// Runs `eval`.
 pub fn run(args: EvalArgs) -> anyhow::Result<()> {
-    use d3po_train::algo::config::limits::{MAX_EVAL_EPISODES, MAX_EVAL_PREFS};
+    use crate::algo::config::limits::{MAX_EVAL_EPISODES, MAX_EVAL_PREFS};
     for (flag, value, max) in [
         ("--prefs", args.prefs, MAX_EVAL_PREFS),
         ("--episodes", args.episodes, MAX_EVAL_EPISODES),
@@ -127,7 +130,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     if let Some(plot) = &args.plot {
         std::fs::write(
             plot,
-            d3po_train::plot::report_svg(
+            crate::plot::report_svg(
                 &report,
                 &spec.objectives,
                 &run_name(&args.model),
@@ -153,7 +156,9 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         "sparsity_paper_app_b": m.sparsity_paper_app_b,
         "cardinality": m.cardinality,
     });
-    println!("{}", serde_json::to_string_pretty(&summary)?);
+    if !args.quiet {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    }
     Ok(())
 }
 

@@ -1,9 +1,9 @@
 //! `d3po-train export --checkpoint FILE --out model.d3po`: a checkpoint's
 //! actor (with its frozen observation normaliser) as a d3po-infer model file.
 
+use crate::algo::trainer::{Checkpoint, Trainer};
 use anyhow::Context;
 use clap::Args;
-use d3po_train::algo::trainer::{Checkpoint, Trainer};
 use std::path::PathBuf;
 
 /// Arguments of `export`.

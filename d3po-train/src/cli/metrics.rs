@@ -10,16 +10,16 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
+use crate::eval::HvMethod;
+use crate::eval::front_csv::{CsvFront, parse_front_csv};
+use crate::eval::hypervolume::{DEFAULT_SAMPLES, DEFAULT_WORK_BUDGET};
+use crate::eval::pareto::pareto_front_reporting;
+use crate::eval::summary::{FrontMetrics, front_metrics_reporting};
+use crate::eval::utility::{igd, maximum_utility_loss};
+use crate::eval::weights::PreferenceSet;
+use crate::eval::{HvOptions, HvStrategy};
 use anyhow::{Context, bail};
 use clap::{Args, ValueEnum};
-use d3po_train::eval::HvMethod;
-use d3po_train::eval::front_csv::{CsvFront, parse_front_csv};
-use d3po_train::eval::hypervolume::{DEFAULT_SAMPLES, DEFAULT_WORK_BUDGET};
-use d3po_train::eval::pareto::pareto_front_reporting;
-use d3po_train::eval::summary::{FrontMetrics, front_metrics_reporting};
-use d3po_train::eval::utility::{igd, maximum_utility_loss};
-use d3po_train::eval::weights::PreferenceSet;
-use d3po_train::eval::{HvOptions, HvStrategy};
 use serde::Serialize;
 
 use super::stderr_progress::StderrProgress;
@@ -217,10 +217,10 @@ pub fn run(args: MetricsArgs) -> anyhow::Result<()> {
             Some(path) => Some(read_front(path)?.points),
             None => None,
         };
-        let picture = d3po_train::plot::FrontPlot {
+        let picture = crate::plot::FrontPlot {
             title,
             names,
-            series: vec![d3po_train::plot::Series {
+            series: vec![crate::plot::Series {
                 label: if args.no_filter {
                     "front (unfiltered)"
                 } else {
@@ -228,14 +228,14 @@ pub fn run(args: MetricsArgs) -> anyhow::Result<()> {
                 }
                 .into(),
                 points: front.clone(),
-                style: d3po_train::plot::Style::Front,
+                style: crate::plot::Style::Front,
             }],
             reference: Some(ref_point.clone()),
             true_front: known,
             caption: String::new(),
             pairwise: false,
         };
-        std::fs::write(plot, d3po_train::plot::front_plot_svg(&picture))
+        std::fs::write(plot, crate::plot::front_plot_svg(&picture))
             .with_context(|| format!("writing {}", plot.display()))?;
     }
     let known_front = match &args.known_front {

@@ -9,12 +9,12 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::env::EnvOptions;
+use crate::env::registry::{known_front, objective_names};
+use crate::eval::policy_eval::EvalReport;
+use crate::plot::{FrontPlot, Group, Series, Style, curves_svg, front_plot_svg};
 use anyhow::{Context, bail, ensure};
 use clap::Args;
-use d3po_train::env::EnvOptions;
-use d3po_train::env::registry::{known_front, objective_names};
-use d3po_train::eval::policy_eval::EvalReport;
-use d3po_train::plot::{FrontPlot, Group, Series, Style, curves_svg, front_plot_svg};
 use serde_json::Value;
 
 use super::run_dir::write_atomic;

@@ -5,7 +5,7 @@
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
-use d3po_train::progress::Progress;
+use crate::progress::Progress;
 
 /// Prints `metrics: STAGE: DONE/TOTAL (P%), T s` on stderr.
 pub struct StderrProgress {

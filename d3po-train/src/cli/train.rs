@@ -31,13 +31,13 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use crate::algo::checkpoint::{BEST_METRIC, BestEval, Checkpoint, MAX_STEPS};
+use crate::algo::trainer::{RunSpec, Trainer};
+use crate::algo::{Config, Preset};
+use crate::env::EnvOptions;
+use crate::eval::policy_eval::{EvalReport, Protocol};
 use anyhow::{Context, bail, ensure};
 use clap::{Args, ValueEnum};
-use d3po_train::algo::checkpoint::{BEST_METRIC, BestEval, Checkpoint, MAX_STEPS};
-use d3po_train::algo::trainer::{RunSpec, Trainer};
-use d3po_train::algo::{Config, Preset};
-use d3po_train::env::EnvOptions;
-use d3po_train::eval::policy_eval::{EvalReport, Protocol};
 use serde_json::Value;
 
 use super::human::{self, Num};
@@ -169,20 +169,49 @@ impl std::fmt::Display for Interrupted {
 
 impl std::error::Error for Interrupted {}
 
-/// Ctrl-C and SIGTERM set the returned flag (the loop stops at the next
-/// update boundary and commits); a second one ends the process at once.
-fn stop_on_signals() -> anyhow::Result<Arc<AtomicBool>> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
-    let flag = Arc::new(AtomicBool::new(false));
-    for sig in [SIGINT, SIGTERM] {
-        // Registered first, so it sees the flag before the second handler
-        // sets it: only a repeated signal exits.
-        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&flag))
-            .context("installing the Ctrl-C handler")?;
-        signal_hook::flag::register(sig, Arc::clone(&flag))
-            .context("installing the Ctrl-C handler")?;
+/// Ctrl-C and SIGTERM set the flag while this lives (the loop stops at the
+/// next update boundary and commits); a second one ends the process at once.
+/// Dropping it removes the handlers: `train` also runs inside a Python
+/// process (`d3po.train`), which must get its own Ctrl-C back afterwards.
+struct StopOnSignals {
+    flag: Arc<AtomicBool>,
+    ids: Vec<signal_hook::SigId>,
+}
+
+impl StopOnSignals {
+    fn install() -> anyhow::Result<Self> {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let mut guard = StopOnSignals {
+            flag: Arc::new(AtomicBool::new(false)),
+            ids: Vec::new(),
+        };
+        for sig in [SIGINT, SIGTERM] {
+            // Registered first, so it sees the flag before the second handler
+            // sets it: only a repeated signal exits.
+            let exit =
+                signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(&guard.flag));
+            guard
+                .ids
+                .push(exit.context("installing the Ctrl-C handler")?);
+            let set = signal_hook::flag::register(sig, Arc::clone(&guard.flag));
+            guard
+                .ids
+                .push(set.context("installing the Ctrl-C handler")?);
+        }
+        Ok(guard)
     }
-    Ok(flag)
+
+    fn stop_requested(&self) -> bool {
+        self.flag.load(Ordering::Relaxed)
+    }
+}
+
+impl Drop for StopOnSignals {
+    fn drop(&mut self) {
+        for id in self.ids.drain(..) {
+            signal_hook::low_level::unregister(id);
+        }
+    }
 }
 
 /// Runs `train`.
@@ -350,9 +379,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     // The last update is always evaluated (the final report); its line in
     // the log carries that evaluation like the periodic ones.
     let mut final_report = None;
-    let interrupted = stop_on_signals()?;
+    let interrupted = StopOnSignals::install()?;
     while trainer.steps < args.steps {
-        if interrupted.load(Ordering::Relaxed) {
+        if interrupted.stop_requested() {
             // Every update so far is logged: commit the last one and stop.
             save_checkpoint(&out, &last_good)?;
             eprintln!(
@@ -525,7 +554,7 @@ fn write_report(
         .map_or("run".into(), |n| n.to_string_lossy().into_owned());
     write_atomic(
         &out.join("front.svg"),
-        d3po_train::plot::report_svg(report, names, &run, options, initial.as_ref()).as_bytes(),
+        crate::plot::report_svg(report, names, &run, options, initial.as_ref()).as_bytes(),
     )?;
     Ok(())
 }

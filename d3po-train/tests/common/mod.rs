@@ -12,22 +12,34 @@ use std::sync::OnceLock;
 /// twice. Tests that need Python call this first and fail, never skip, when
 /// the venv cannot be made; the panic carries the script's own explanation
 /// (no `python3`, no PyPI, a broken install).
+#[allow(dead_code)] // not every test binary that includes this module needs Python
 pub fn python_env() {
     static READY: OnceLock<()> = OnceLock::new();
-    READY.get_or_init(|| {
-        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../scripts/setup-python.sh");
-        let out = match Command::new("bash").arg(&script).output() {
-            Ok(out) => out,
-            Err(e) => panic!("cannot run bash {}: {e}", script.display()),
-        };
-        assert!(
-            out.status.success(),
-            "this test needs the Python env of the MO-Gymnasium bridge, and {} could not \
-             make it ({}):\n{}{}",
-            script.display(),
-            out.status,
-            String::from_utf8_lossy(&out.stdout),
-            String::from_utf8_lossy(&out.stderr),
-        );
-    });
+    READY.get_or_init(|| setup_python(&[]));
+}
+
+/// `scripts/setup-python.sh ARGS…` (a venv dir and an extra requirements
+/// file, or nothing for the bridge's `.venv`), panicking with its output if
+/// it fails.
+pub fn setup_python(args: &[&str]) {
+    // The workspace root is above the including crate (d3po-train, or the
+    // Python package's crate inside it).
+    let script = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .ancestors()
+        .map(|dir| dir.join("scripts/setup-python.sh"))
+        .find(|script| script.is_file())
+        .expect("scripts/setup-python.sh above the crate (a checkout of the workspace)");
+    let out = match Command::new("bash").arg(&script).args(args).output() {
+        Ok(out) => out,
+        Err(e) => panic!("cannot run bash {}: {e}", script.display()),
+    };
+    assert!(
+        out.status.success(),
+        "this test needs a Python env, and {} {} could not make it ({}):\n{}{}",
+        script.display(),
+        args.join(" "),
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr),
+    );
 }

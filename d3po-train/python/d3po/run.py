@@ -1,0 +1,129 @@
+"""The Rust trainer and evaluator in this process: the ``d3po-train train``
+and ``eval`` commands, with their run directories, reports and progress
+lines (on the process's stderr: a terminal, or a notebook server's log)."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Literal, Mapping
+
+from d3po import _native
+
+__all__ = ["evaluate", "train"]
+
+Preset = Literal["paper", "paper-literal", "authors"]
+Protocol = Literal["paper", "authors"]
+
+
+def _value(v: Any) -> str:
+    # The CLI reads a `--set` value as a JSON literal if it parses, else a string.
+    if isinstance(v, str):
+        return v
+    if isinstance(v, tuple):
+        v = list(v)
+    return json.dumps(v)
+
+
+def _options(options: Mapping[str, Any] | None) -> list[str]:
+    args: list[str] = []
+    for k, v in (options or {}).items():
+        args += ["--option", f"{k}={_value(v)}"]
+    return args
+
+
+def train(
+    env: str,
+    steps: int,
+    seed: int = 0,
+    out: str | os.PathLike[str] | None = None,
+    preset: Preset = "paper",
+    *,
+    options: Mapping[str, Any] | None = None,
+    config: str | os.PathLike[str] | None = None,
+    resume: bool = False,
+    quiet: bool = False,
+    **overrides: Any,
+) -> dict[str, Any]:
+    """Trains a preference-conditioned policy with D3PO (``d3po-train
+    train``) and returns the run's final evaluation report (``eval.json``)
+    with ``"run_dir"`` added.
+
+    ``env``: an id of ``d3po-train env list`` (``gym:ID`` for a Python
+    MO-Gymnasium env). ``steps``: environment steps in total. ``out``: the
+    run directory (default ``runs/ENV-sSEED``). ``preset``: the starting
+    hyper-parameters; ``config`` a TOML file of overrides; ``**overrides``
+    hyper-parameters by name (``lr=1e-3, hidden=[64, 64]``), as ``--set``.
+    ``options``: env options (``--option``). ``resume=True`` continues the
+    run saved in ``out`` up to ``steps`` in total.
+
+    Progress goes to stderr unless ``quiet``. Ctrl-C lets the update under
+    way finish, saves the checkpoint and raises KeyboardInterrupt; call again
+    with ``resume=True`` to continue (a second Ctrl-C ends the process at
+    once, as in the CLI). Failures raise :class:`d3po.D3poError` with the
+    CLI's message (a checkpoint to resume from is saved and named when
+    there is one); arguments it rejects raise ValueError.
+    """
+    if out is None:
+        out = Path("runs") / f"{env.replace('/', '_').replace(':', '_')}-s{seed}"
+    out = Path(out)
+    args = ["train", "--env", env, "--steps", str(int(steps))]
+    if resume:
+        args += ["--resume", str(out)]
+    else:
+        args += ["--seed", str(int(seed)), "--out", str(out), "--preset", preset]
+        if config is not None:
+            args += ["--config", str(config)]
+        for k, v in overrides.items():
+            args += ["--set", f"{k}={_value(v)}"]
+        args += _options(options)
+    if resume and (overrides or options or config is not None):
+        raise ValueError("resume=True takes the hyper-parameters and env options from the checkpoint; pass none")
+    if quiet:
+        args.append("--quiet")
+    _native.run(args)
+    report = json.loads((out / "eval.json").read_text())
+    report["run_dir"] = str(out)
+    return report
+
+
+def evaluate(
+    model: str | os.PathLike[str],
+    env: str | None = None,
+    protocol: Protocol = "paper",
+    *,
+    seed: int = 0,
+    prefs: int | None = None,
+    episodes: int | None = None,
+    ref_point: list[float] | None = None,
+    options: Mapping[str, Any] | None = None,
+    out: str | os.PathLike[str] | None = None,
+    plot: str | os.PathLike[str] | None = None,
+) -> dict[str, Any]:
+    """Evaluates a model file (``d3po-train eval``) and returns the full
+    report: ``metrics`` (``hv``, ``eu``, sparsity, …), ``front``, every
+    preference's ``returns``, the protocol's settings.
+
+    ``protocol``: ``"paper"`` (App. I: 100 energy ω × 5 episodes,
+    discounted) or ``"authors"`` (1024 Dirichlet ω × 1 episode,
+    undiscounted). ``env`` defaults to the one the model was trained on.
+    ``out`` also writes the report as JSON, ``plot`` the front as SVG.
+    """
+    with tempfile.TemporaryDirectory(prefix="d3po-eval-") as tmp:
+        target = Path(out) if out is not None else Path(tmp) / "eval.json"
+        args = ["eval", "--model", str(model), "--protocol", protocol, "--seed", str(int(seed)), "--out", str(target), "--quiet"]
+        if env is not None:
+            args += ["--env", env]
+        if prefs is not None:
+            args += ["--prefs", str(int(prefs))]
+        if episodes is not None:
+            args += ["--episodes", str(int(episodes))]
+        if ref_point is not None:
+            args += ["--ref-point", ",".join(repr(float(r)) for r in ref_point)]
+        if plot is not None:
+            args += ["--plot", str(plot)]
+        args += _options(options)
+        _native.run(args)
+        return json.loads(target.read_text())
