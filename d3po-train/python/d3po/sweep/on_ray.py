@@ -1,0 +1,163 @@
+"""Running a sweep's runs as Ray tasks, with progress lines on stderr.
+
+Finished runs are skipped here in the driver, before Ray is started (a sweep
+with nothing left to do does not start Ray at all). The others are submitted
+as tasks of `cpus_per_run` CPUs; at most `max_parallel` are in flight, by
+default as many as the cluster's CPUs hold, so a task that is submitted also
+starts and "started" in the progress lines means it.
+
+Ray is imported only here, and only when there is work, so the spec checks,
+`--dry-run` and the aggregation run without it.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+from . import run as one_run
+from .spec import Run
+
+
+class Progress:
+    """Counts and one line per event on stderr: `[sweep] finished CELL/seedN (12.3 s) | 3/10 done ...`."""
+
+    def __init__(self, total: int, stream=None):
+        self.total = total
+        self.counts = {"started": 0, "finished": 0, "failed": 0, "skipped": 0}
+        self.stream = stream or sys.stderr
+
+    def event(self, kind: str, label: str, detail: str = ""):
+        self.counts[kind] += 1
+        c = self.counts
+        done = c["finished"] + c["failed"] + c["skipped"]
+        running = c["started"] - c["finished"] - c["failed"]
+        extra = f" ({detail})" if detail else ""
+        print(
+            f"[sweep] {kind} {label}{extra} | {done}/{self.total} done: {c['finished']} finished, "
+            f"{c['skipped']} skipped, {c['failed']} failed; {running} running",
+            file=self.stream,
+            flush=True,
+        )
+
+
+def run_all(runs: list[Run], cpus_per_run: float, address: str | None = None,
+            max_parallel: int | None = None, prefix: list[str] | None = None,
+            progress: Progress | None = None) -> list[dict]:
+    """Brings every run to finished (or failed); returns one record per run, in `runs`' order.
+    `prefix` is the CLI the tasks call; None: each node's own `python -m d3po`."""
+    progress = progress or Progress(len(runs))
+    records: dict[int, dict] = {}
+    todo = []
+    for i, r in enumerate(runs):
+        st = one_run.state(r)
+        if st == "finished":
+            records[i] = {"label": r.label, "cell": r.cell.name, "seed": r.seed, "dir": str(r.dir),
+                          "status": "skipped", "seconds": 0.0}
+            progress.event("skipped", r.label)
+        elif st.startswith("foreign:"):
+            # Never touched: checked again here so that no task is spent on it.
+            records[i] = one_run.execute(r, prefix)
+            progress.event("failed", r.label, records[i]["message"])
+        else:
+            todo.append(i)
+    if not todo:
+        return [records[i] for i in range(len(runs))]
+
+    import ray
+
+    started_ray = not ray.is_initialized()
+    if started_ray:
+        if address is None:
+            ray.init(num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=True)
+        else:
+            ray.init(address=address, log_to_driver=True)
+    try:
+        capacity = int(ray.cluster_resources().get("CPU", 0) // cpus_per_run)
+        if capacity < 1:
+            raise RuntimeError(
+                f"no Ray node has {cpus_per_run} CPUs for one run (cluster: "
+                f"{ray.cluster_resources().get('CPU', 0)} CPUs); lower cpus_per_run"
+            )
+        limit = max_parallel or capacity
+        task = ray.remote(num_cpus=cpus_per_run, max_retries=0)(one_run.execute)
+        pending = {}  # object ref → index
+        queue = list(todo)
+        while queue or pending:
+            while queue and len(pending) < limit:
+                i = queue.pop(0)
+                pending[task.remote(runs[i], prefix)] = i
+                progress.event("started", runs[i].label)
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                i = pending.pop(ref)
+                records[i] = _result(ray, ref, runs[i])
+                rec = records[i]
+                if rec["status"] == "failed":
+                    progress.event("failed", rec["label"], rec["message"])
+                elif rec["status"] == "skipped":
+                    # Finished by someone else since the check: not counted as started.
+                    progress.counts["started"] -= 1
+                    progress.event("skipped", rec["label"])
+                else:
+                    how = "resumed, " if rec.get("resumed") else ""
+                    progress.event("finished", rec["label"], f"{how}{rec['seconds']:.1f} s")
+    finally:
+        if started_ray:
+            ray.shutdown()
+    return [records[i] for i in range(len(runs))]
+
+
+def _result(ray, ref, run: Run) -> dict:
+    """The task's record; a task Ray itself lost (its worker or node died) becomes a failure too."""
+    try:
+        return ray.get(ref)
+    except Exception as e:  # noqa: BLE001 - one lost task must not stop the sweep
+        return {"label": run.label, "cell": run.cell.name, "seed": run.seed, "dir": str(run.dir),
+                "status": "failed", "step": "ray", "exit_code": None,
+                "message": f"the Ray task was lost: {type(e).__name__}: {e}", "log": None,
+                "log_tail": "", "seconds": 0.0}
+
+
+def measure_startup() -> dict:
+    """Ray's own cost on this machine: `ray.init()` to the first task's result, and the RSS of Ray's processes."""
+    import ray
+
+    t0 = time.monotonic()
+    ray.init(num_cpus=os.cpu_count(), include_dashboard=False)
+    t_init = time.monotonic() - t0
+    ray.get(ray.remote(lambda: 1).remote())
+    t_first = time.monotonic() - t0
+    rss = _ray_rss_kib()
+    ray.shutdown()
+    return {"init_s": t_init, "first_result_s": t_first, **rss}
+
+
+def _ray_rss_kib() -> dict:
+    """Sums VmRSS over this driver's descendants (Ray's raylet, GCS, workers...), from /proc (Linux)."""
+    children = {}
+    for pid in os.listdir("/proc"):
+        if not pid.isdigit():
+            continue
+        try:
+            with open(f"/proc/{pid}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        children.setdefault(ppid, []).append(int(pid))
+    total, count, stack = 0, 0, list(children.get(os.getpid(), []))
+    while stack:
+        pid = stack.pop()
+        stack += children.get(pid, [])
+        try:
+            with open(f"/proc/{pid}/status") as f:
+                for line in f:
+                    if line.startswith("VmRSS:"):
+                        total += int(line.split()[1])
+                        count += 1
+        except OSError:
+            continue
+    with open(f"/proc/{os.getpid()}/status") as f:
+        driver = next(int(l.split()[1]) for l in f if l.startswith("VmRSS:"))
+    return {"ray_processes": count, "ray_rss_kib": total, "driver_rss_kib": driver}

@@ -1,0 +1,158 @@
+"""The sweep's table: one row per cell and protocol, from the runs' eval reports.
+
+Every finished run of a cell counts (those of earlier sweeps included), read
+from its `eval_paper.json` / `eval_authors.json` (`metrics.hv.value`,
+`metrics.eu`). Written as `OUT/results.md` (for reading; failed runs listed
+with their log's tail) and `OUT/results.csv` (full precision, for tools).
+The front plot per cell is `d3po-train plot` over the cell's finished runs.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import subprocess
+from pathlib import Path
+
+from . import stats
+from .run import PROTOCOLS, eval_path, state
+from .spec import Cell, Run, Spec
+
+METRICS = (("hv", "HV"), ("eu", "EU"))
+CSV_COLUMNS = (
+    ["cell", "env", "preset", "variant", "grid", "protocol", "seeds_finished", "seeds_failed"]
+    + [f"{m}_{s}" for m, _ in METRICS for s in ("mean", "std", "ci95_low", "ci95_high")]
+    + ["seeds"]
+)
+
+
+def metric_values(report: dict) -> dict:
+    m = report["metrics"]
+    return {"hv": float(m["hv"]["value"]), "eu": float(m["eu"])}
+
+
+def aggregate(spec: Spec, records: list[dict]) -> list[dict]:
+    """One row per cell × protocol, cells in the spec's order."""
+    failed = {r["label"] for r in records if r["status"] == "failed"}
+    by_cell: dict[str, list[Run]] = {}
+    for r in spec.runs():
+        by_cell.setdefault(r.cell.name, []).append(r)
+    rows = []
+    for cell in spec.cells:
+        runs = by_cell[cell.name]
+        finished = [r for r in runs if r.label not in failed and state(r) == "finished"]
+        for protocol in PROTOCOLS:
+            values = {m: [] for m, _ in METRICS}
+            for r in finished:
+                got = metric_values(json.loads(eval_path(r, protocol).read_text()))
+                for m in values:
+                    values[m].append(got[m])
+            row = {
+                "cell": cell,
+                "protocol": protocol,
+                "seeds": [r.seed for r in finished],
+                "seeds_failed": sum(r.label in failed for r in runs),
+            }
+            for m, xs in values.items():
+                row[m] = {
+                    "mean": stats.mean(xs) if xs else None,
+                    "std": stats.sample_std(xs),
+                    "ci95": stats.bootstrap_mean_interval(xs),
+                }
+            rows.append(row)
+    return rows
+
+
+def plot_cells(spec: Spec, prefix: list[str]) -> list[dict]:
+    """`plot` per cell with finished runs: OUT/<cell>/front_paper.svg and curves.svg. Returns the failures."""
+    failures = []
+    by_cell: dict[str, list[Run]] = {}
+    for r in spec.runs():
+        if state(r) == "finished":
+            by_cell.setdefault(r.cell.name, []).append(r)
+    for name, runs in by_cell.items():
+        cmd = prefix + ["plot", *[str(r.dir) for r in runs], "--out", str(spec.out / name),
+                        "--report", "eval_paper.json", "--front-name", "front_paper.svg"]
+        try:
+            p = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True)
+            code, output = p.returncode, (p.stdout + p.stderr)
+        except OSError as e:
+            code, output = 127, f"cannot start {cmd[0]}: {e}"
+        if code != 0:
+            failures.append({"label": f"{name} (plot)", "step": "plot", "exit_code": code,
+                             "message": f"plot exited with {code}", "log": None,
+                             "log_tail": "\n".join(output.splitlines()[-30:])})
+    return failures
+
+
+def write(spec: Spec, rows: list[dict], failures: list[dict]):
+    spec.out.mkdir(parents=True, exist_ok=True)
+    _write_atomic(spec.out / "results.csv", to_csv(rows))
+    _write_atomic(spec.out / "results.md", to_markdown(spec, rows, failures))
+
+
+def to_csv(rows: list[dict]) -> str:
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CSV_COLUMNS)
+    for row in rows:
+        c: Cell = row["cell"]
+        line = [c.name, c.env, c.preset, c.variant, json.dumps(dict(c.grid)), row["protocol"],
+                len(row["seeds"]), row["seeds_failed"]]
+        for m, _ in METRICS:
+            s = row[m]
+            lo, hi = s["ci95"] or (None, None)
+            line += [_full(s["mean"]), _full(s["std"]), _full(lo), _full(hi)]
+        line.append(" ".join(map(str, row["seeds"])))
+        w.writerow(line)
+    return buf.getvalue()
+
+
+def to_markdown(spec: Spec, rows: list[dict], failures: list[dict]) -> str:
+    out = [
+        f"# Sweep results: {spec.out}",
+        "",
+        "Per cell (env × preset × grid point × variant) over its finished seeds: mean ± sample "
+        f"std (ddof = 1) and the 95 % percentile bootstrap interval of the mean "
+        f"({stats.BOOTSTRAP_RESAMPLES} resamples, seed {stats.BOOTSTRAP_SEED}) of the final "
+        "model's HV and EU. Full precision in results.csv; front plots in each cell's directory.",
+    ]
+    for protocol in PROTOCOLS:
+        out += ["", f"## Protocol `{protocol}`", "",
+                "| cell | seeds ok / failed | HV mean ± std | HV 95 % CI | EU mean ± std | EU 95 % CI |",
+                "| --- | --- | --- | --- | --- | --- |"]
+        for row in rows:
+            if row["protocol"] != protocol:
+                continue
+            cells = [f"`{row['cell'].name}`", f"{len(row['seeds'])} / {row['seeds_failed']}"]
+            for m, _ in METRICS:
+                s = row[m]
+                if s["mean"] is None:
+                    cells += ["—", "—"]
+                    continue
+                std = f" ± {_short(s['std'])}" if s["std"] is not None else ""
+                ci = f"[{_short(s['ci95'][0])}, {_short(s['ci95'][1])}]" if s["ci95"] else "—"
+                cells += [f"{_short(s['mean'])}{std}", ci]
+            out.append("| " + " | ".join(cells) + " |")
+    if failures:
+        out += ["", f"## Failed ({len(failures)})"]
+        for f in failures:
+            where = f" — log: `{f['log']}`" if f.get("log") else ""
+            out += ["", f"### `{f['label']}`: {f['step']}", "", f"{f['message']}{where}", "",
+                    "```", f.get("log_tail") or "(no output)", "```"]
+    return "\n".join(out) + "\n"
+
+
+def _full(x) -> str:
+    return "" if x is None else repr(x)
+
+
+def _short(x: float) -> str:
+    return f"{x:.4g}"
+
+
+def _write_atomic(path: Path, text: str):
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
