@@ -89,7 +89,11 @@ def run_all(runs: list[Run], cpus_per_run: float, address: str | None = None,
                 i = queue.pop(0)
                 pending[task.remote(runs[i], prefix)] = i
                 progress.event("started", runs[i].label)
-            ready, _ = ray.wait(list(pending), num_returns=1)
+            try:
+                ready, _ = ray.wait(list(pending), num_returns=1)
+            except KeyboardInterrupt:
+                _stop(ray, pending, progress)
+                raise
             for ref in ready:
                 i = pending.pop(ref)
                 records[i] = _result(ray, ref, runs[i])
@@ -107,6 +111,16 @@ def run_all(runs: list[Run], cpus_per_run: float, address: str | None = None,
         if started_ray:
             ray.shutdown()
     return [records[i] for i in range(len(runs))]
+
+
+def _stop(ray, pending: dict, progress: Progress):
+    """Ctrl-C: cancel the running tasks (each sends its step SIGTERM, so a
+    `train` commits its checkpoint) and wait for them a while, then let Ray go."""
+    print(f"[sweep] interrupted: stopping {len(pending)} running runs (train saves its checkpoint; "
+          "Ctrl-C again to leave at once)", file=progress.stream, flush=True)
+    for ref in pending:
+        ray.cancel(ref)
+    ray.wait(list(pending), num_returns=len(pending), timeout=one_run.STOP_GRACE_S + 5)
 
 
 def _result(ray, ref, run: Run) -> dict:

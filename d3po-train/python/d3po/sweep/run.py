@@ -31,6 +31,8 @@ from .spec import Run
 PROTOCOLS = ("paper", "authors")
 RECORD = "sweep_run.json"
 LOG_TAIL_LINES = 30
+# How long a cancelled step may take to commit and exit before it is killed.
+STOP_GRACE_S = 60
 
 
 def cli_prefix() -> list[str]:
@@ -167,17 +169,34 @@ def execute(run: Run, prefix: list[str] | None = None) -> dict:
 def _call(cmd: list[str], log) -> int:
     """Runs one step with its output in the log; a missing program is exit code 127, as in a shell."""
     try:
-        return subprocess.run(cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
-                              preexec_fn=_die_with_parent).returncode
+        proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT,
+                                preexec_fn=_die_with_parent)
     except OSError as e:
         log.write(f"cannot start {cmd[0]}: {e}\n")
         return 127
+    try:
+        # In short waits: Ray's cancellation is raised between Python
+        # bytecodes, never inside one blocking wait.
+        while True:
+            try:
+                return proc.wait(timeout=0.5)
+            except subprocess.TimeoutExpired:
+                continue
+    except BaseException:
+        # The task was cancelled (Ctrl-C of the sweep: Ray raises
+        # KeyboardInterrupt here). SIGTERM lets `train` finish the update
+        # under way and commit its checkpoint, so the next sweep resumes it.
+        proc.terminate()
+        try:
+            proc.wait(timeout=STOP_GRACE_S)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+        raise
 
 
 def _die_with_parent():
-    """SIGTERM the step when its Ray worker dies (Ray kills workers on shutdown
-    or Ctrl-C): `train` then commits its checkpoint and exits, and the next
-    sweep resumes it, instead of an orphan training on (Linux only)."""
+    """SIGTERM the step if its Ray worker dies without cancelling it (a
+    crashed or killed worker), instead of an orphan training on (Linux only)."""
     if sys.platform.startswith("linux"):
         import ctypes
 
