@@ -202,8 +202,12 @@ BROKEN = "deep-sea-treasure-v0__paper__broken"
 
 
 def sweep(spec_path: Path, *args) -> subprocess.CompletedProcess:
+    """`python -m d3po.sweep` of the package this test imported (a checkout or an install)."""
+    import d3po.sweep
+
+    where = str(Path(d3po.sweep.__file__).resolve().parents[2])
     env = dict(os.environ)
-    env["PYTHONPATH"] = os.pathsep.join([str(PACKAGE_ROOT)] + [p for p in [env.get("PYTHONPATH")] if p])
+    env["PYTHONPATH"] = os.pathsep.join([where] + [p for p in [env.get("PYTHONPATH")] if p])
     return subprocess.run([sys.executable, "-m", "d3po.sweep", str(spec_path), *args],
                           capture_output=True, text=True, env=env, timeout=600)
 
@@ -228,6 +232,14 @@ def mtimes(out: Path) -> dict:
 
 
 def test_sweep_on_local_ray(tmp_path):
+    cli = one_run.cli_prefix()
+    try:
+        p = subprocess.run(cli + ["env", "list"], capture_output=True, text=True)
+        listed = p.stdout + p.stderr
+    except OSError as e:
+        listed = str(e)
+    assert all(e in listed.split() for e in ENVS), \
+        f"the d3po CLI {cli} does not list {ENVS} (set D3PO_CLI to a d3po-train binary): {listed[:300]}"
     out = tmp_path / "out"
     spec_path = tmp_path / "spec.toml"
     spec_path.write_text(f"""

@@ -60,9 +60,10 @@ def main(argv: list[str] | None = None) -> int:
     failures += results.plot_cells(spec, prefix)
     rows = results.aggregate(spec, records)
     results.write(spec, rows, failures)
-    n_failed = sum(r["status"] == "failed" for r in records)
-    print(f"[sweep] done: {len(runs) - n_failed} of {len(runs)} runs finished, {n_failed} failed; "
-          f"table: {spec.out / 'results.md'}, {spec.out / 'results.csv'}", file=sys.stderr)
+    n = {s: sum(r["status"] == s for r in records) for s in ("finished", "skipped", "failed")}
+    print(f"[sweep] done: {n['finished'] + n['skipped']} of {len(runs)} runs finished ({n['finished']} now, "
+          f"{n['skipped']} before), {n['failed']} failed; table: {spec.out / 'results.md'}, "
+          f"{spec.out / 'results.csv'}", file=sys.stderr)
     for f in failures:
         print(f"[sweep] FAILED {f['label']}: {f['message']}", file=sys.stderr)
     return 1 if failures else 0
