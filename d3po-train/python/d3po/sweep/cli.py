@@ -1,7 +1,7 @@
 """The command: `python -m d3po.sweep SPEC.toml [--address ADDR] [--out DIR] [--dry-run] [--max-parallel N]`.
 
 Exit codes: 0 all runs finished, 1 some run (or a cell's plot) failed, after
-the table is written; 2 a bad spec or command line; 130 interrupted.
+the table is written; 2 a bad spec or command line, or no Ray; 130 interrupted.
 """
 
 from __future__ import annotations
@@ -56,6 +56,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("[sweep] interrupted; the next sweep resumes the unfinished runs", file=sys.stderr)
         return 130
+    except on_ray.RayUnavailable as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
     failures = [r for r in records if r["status"] == "failed"]
     failures += results.plot_cells(spec, prefix)
     rows = results.aggregate(spec, records)

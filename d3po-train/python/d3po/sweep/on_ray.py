@@ -20,6 +20,10 @@ from . import run as one_run
 from .spec import Run
 
 
+class RayUnavailable(RuntimeError):
+    """Ray is not installed, or did not start, or its cluster cannot be reached."""
+
+
 class Progress:
     """Counts and one line per event on stderr: `[sweep] finished CELL/seedN (12.3 s) | 3/10 done ...`."""
 
@@ -65,14 +69,24 @@ def run_all(runs: list[Run], cpus_per_run: float, address: str | None = None,
     if not todo:
         return [records[i] for i in range(len(runs))]
 
-    import ray
+    try:
+        import ray
+    except ImportError:
+        raise RayUnavailable("Ray is not installed (pip install ray)") from None
 
     started_ray = not ray.is_initialized()
     if started_ray:
-        if address is None:
-            ray.init(num_cpus=os.cpu_count(), include_dashboard=False, log_to_driver=True)
-        else:
-            ray.init(address=address, log_to_driver=True)
+        try:
+            if address is None:
+                # "local": always a new Ray of our own, never one found running
+                # on this machine (ray.init() alone would attach to it).
+                ray.init(address="local", num_cpus=os.cpu_count(), include_dashboard=False,
+                         log_to_driver=True)
+            else:
+                ray.init(address=address, log_to_driver=True)
+        except Exception as e:  # noqa: BLE001 - Ray raises several kinds here
+            where = f"connect to the Ray cluster at {address}" if address else "start a local Ray"
+            raise RayUnavailable(f"cannot {where}: {type(e).__name__}: {e}") from None
     try:
         capacity = int(ray.cluster_resources().get("CPU", 0) // cpus_per_run)
         if capacity < 1:
@@ -81,6 +95,12 @@ def run_all(runs: list[Run], cpus_per_run: float, address: str | None = None,
                 f"{ray.cluster_resources().get('CPU', 0)} CPUs); lower cpus_per_run"
             )
         limit = max_parallel or capacity
+        # The task's code travels with it (pickled by value), so the nodes of
+        # a cluster need only the CLI, not this package.
+        from . import spec as spec_module
+
+        for module in (one_run, spec_module):
+            ray.cloudpickle.register_pickle_by_value(module)
         task = ray.remote(num_cpus=cpus_per_run, max_retries=0)(one_run.execute)
         pending = {}  # object ref → index
         queue = list(todo)
@@ -139,7 +159,7 @@ def measure_startup() -> dict:
     import ray
 
     t0 = time.monotonic()
-    ray.init(num_cpus=os.cpu_count(), include_dashboard=False)
+    ray.init(address="local", num_cpus=os.cpu_count(), include_dashboard=False)
     t_init = time.monotonic() - t0
     ray.get(ray.remote(lambda: 1).remote())
     t_first = time.monotonic() - t0
