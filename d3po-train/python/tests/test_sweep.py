@@ -320,3 +320,51 @@ set = {{ no_such_hyper_parameter = 1 }}
     for d in (resumed, restarted):
         assert [metrics_of(d, p) for p in one_run.PROTOCOLS] == old[d]
     assert "=== " in (resumed.parent / "seed0.log").read_text()
+
+
+def test_interrupted_sweep_resumes_from_the_checkpoint(tmp_path):
+    """Ctrl-C of the sweep stops `train` through SIGTERM, which commits its
+    checkpoint; the next sweep continues it with `train --resume` rather than
+    from the start."""
+    import signal
+    import time
+
+    import d3po.sweep
+
+    out = tmp_path / "out"
+    spec_path = tmp_path / "spec.toml"
+    spec_path.write_text(f'out = "{out}"\nenvs = ["deep-sea-treasure-v0"]\nseeds = [0]\nsteps = 20480\n')
+    run_dir = out / "deep-sea-treasure-v0__paper" / "seed0"
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(
+        [str(Path(d3po.sweep.__file__).resolve().parents[2])] + [p for p in [env.get("PYTHONPATH")] if p])
+    # SIGINT back to its default in the child, in case this runs as a background job (ignored there).
+    proc = subprocess.Popen([sys.executable, "-m", "d3po.sweep", str(spec_path)], env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    # Wait (polling, no time asserted) until a few updates are logged, then Ctrl-C.
+    log = run_dir / "metrics.jsonl"
+    while proc.poll() is None and not (log.is_file() and len(log.read_text().splitlines()) >= 2):
+        time.sleep(0.2)
+    assert proc.poll() is None, "the sweep ended before it could be interrupted: raise steps"
+    proc.send_signal(signal.SIGINT)
+    _, stderr = proc.communicate(timeout=300)
+    assert proc.returncode == 130, stderr
+    checkpoint = json.loads((run_dir / "checkpoint.json").read_text())
+    assert checkpoint["steps"] > 0, "train did not commit on the way out"
+    assert "interrupted at step" in (run_dir.parent / "seed0.log").read_text()
+    assert not (run_dir / "eval_paper.json").exists()
+    before = log.read_text().splitlines()[: checkpoint["updates"]]
+
+    again = sweep(spec_path)
+    assert again.returncode == 0, again.stderr
+    assert "finished deep-sea-treasure-v0__paper/seed0 (resumed," in again.stderr
+    # The committed updates' log lines are still the same bytes (a run started
+    # over would have rewritten them, with other timings), and then one line
+    # per update to the end, none twice.
+    lines = log.read_text().splitlines()
+    assert lines[: len(before)] == before and len(before) >= 1
+    updates = [json.loads(l)["update"] for l in lines]
+    assert updates == list(range(1, len(updates) + 1))
+    assert updates[-1] * 512 >= 20480  # 4 envs × 128 steps per update (paper preset)
+    assert (run_dir / "eval_paper.json").is_file() and (run_dir / "eval_authors.json").is_file()
