@@ -8,6 +8,10 @@ protocols. Finished runs are not rerun; a failed one is reported and does not
 stop the others. The table over cells goes to `OUT/results.md` and
 `OUT/results.csv`, a front plot per cell to `OUT/<cell>/front_paper.svg`.
 
+On a cluster (`--address`) the tasks' code travels with them (pickled by
+value); each node needs the CLI (the d3po package, or `D3PO_CLI` valid on
+every node) and OUT on storage that all nodes share.
+
 Modules, in the order a sweep uses them: `spec` (the TOML and its
 expansion), `run` (one run, what a task executes), `on_ray` (the tasks and
 progress lines), `stats` and `results` (the table), `cli` (the command).
