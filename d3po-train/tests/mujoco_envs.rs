@@ -1,5 +1,6 @@
 //! The native MuJoCo envs (feature `mujoco`: `mo-hopper-v5`,
-//! `mo-hopper-2obj-v5`, `mo-ant-v5`, `mo-ant-2obj-v5`) against the Python ones: MO-Gymnasium 1.3.2 on Gymnasium 1.4.0 and MuJoCo
+//! `mo-hopper-2obj-v5`, `mo-ant-v5`, `mo-ant-2obj-v5`, `mo-humanoid-v5`)
+//! against the Python ones: MO-Gymnasium 1.3.2 on Gymnasium 1.4.0 and MuJoCo
 //! 3.17.0, recorded by `scripts/mujoco_reference.py` into `data/mujoco/`
 //! (the venv of `scripts/setup-mujoco.sh`, whose MuJoCo library is the one
 //! this build links). Run:
@@ -11,7 +12,8 @@
 //!
 //! From each recorded reset state (set through MuJoCo, as Gymnasium's
 //! `set_state` does) the recorded actions must give the recorded
-//! observations, reward vectors of both ids and termination / truncation
+//! observations, reward vectors (of both ids where two share the dynamics)
+//! and termination / truncation
 //! flags within a relative error of 1e-6 (`TOLERANCE`; the same library on
 //! the same machine gives bit-identical numbers, and the test prints the
 //! largest error per quantity). The reset distribution must agree with the
@@ -19,7 +21,7 @@
 
 use std::path::{Path, PathBuf};
 
-use d3po_train::env::mujoco::{Ant, Hopper};
+use d3po_train::env::mujoco::{Ant, Hopper, Humanoid};
 use d3po_train::env::registry::{self, make, registered_limit};
 use d3po_train::env::{Action, EnvError, EnvOptions, MoEnv};
 
@@ -29,6 +31,11 @@ const RESETS: &str = include_str!("data/mujoco/hopper_resets.csv");
 const ANT_RANDOM: &str = include_str!("data/mujoco/ant_random.csv");
 const ANT_OPTIONS: &str = include_str!("data/mujoco/ant_options.csv");
 const ANT_RESETS: &str = include_str!("data/mujoco/ant_resets.csv");
+// 200 and 150 steps, not 1,000: a 348-d observation row is ~6.3 kB (see
+// scripts/mujoco_reference.py).
+const HUMANOID_RANDOM: &str = include_str!("data/mujoco/humanoid_random.csv");
+const HUMANOID_OPTIONS: &str = include_str!("data/mujoco/humanoid_options.csv");
+const HUMANOID_RESETS: &str = include_str!("data/mujoco/humanoid_resets.csv");
 
 /// What the replay needs beyond `MoEnv`: the state, and setting it.
 trait Native: MoEnv {
@@ -63,9 +70,23 @@ impl Native for Ant {
     }
 }
 
+impl Native for Humanoid {
+    /// One id, no `cost_objective`.
+    fn build(id: &str, _: bool, options: EnvOptions) -> Result<Self, EnvError> {
+        Humanoid::from_options(id, options)
+    }
+    fn set_state(&mut self, qpos: &[f64], qvel: &[f64], obs: &mut [f64]) -> Result<(), EnvError> {
+        self.reset_to_state(qpos, qvel, obs)
+    }
+    fn state(&self) -> (&[f64], &[f64]) {
+        (self.qpos(), self.qvel())
+    }
+}
+
 /// Model sizes: (nq, nv, nu).
 const HOPPER: (usize, usize, usize) = (6, 6, 3);
 const ANT: (usize, usize, usize) = (15, 14, 8);
+const HUMANOID: (usize, usize, usize) = (24, 23, 17);
 
 /// Largest relative error allowed, |native − python| / max(|python|, 1e-12).
 const TOLERANCE: f64 = 1e-6;
@@ -90,14 +111,20 @@ enum Row {
     Step {
         action: Vec<f64>,
         obs: Vec<f64>,
-        reward3: Vec<f64>,
-        reward2: Vec<f64>,
+        /// One reward vector per recorded id (the 3-objective one first).
+        rewards: Vec<Vec<f64>>,
         terminated: bool,
         truncated: bool,
     },
 }
 
-fn rows(csv: &str, (nq, nv, nu): (usize, usize, usize), obs_dim: usize) -> Vec<Row> {
+/// The rows of `csv`; step rows hold one reward vector per entry of `reward_dims`.
+fn rows(
+    csv: &str,
+    (nq, nv, nu): (usize, usize, usize),
+    obs_dim: usize,
+    reward_dims: &[usize],
+) -> Vec<Row> {
     csv.lines()
         .filter(|l| !l.starts_with('#') && !l.is_empty())
         .map(|line| {
@@ -115,13 +142,20 @@ fn rows(csv: &str, (nq, nv, nu): (usize, usize, usize), obs_dim: usize) -> Vec<R
                 "step" => {
                     let n = fields.len();
                     let v = numbers(&fields[1..n - 2]);
-                    assert_eq!(v.len(), nu + obs_dim + 5, "{line}");
-                    let o = nu + obs_dim;
+                    let total: usize = reward_dims.iter().sum();
+                    assert_eq!(v.len(), nu + obs_dim + total, "{line}");
+                    let mut o = nu + obs_dim;
+                    let rewards = reward_dims
+                        .iter()
+                        .map(|&d| {
+                            o += d;
+                            v[o - d..o].to_vec()
+                        })
+                        .collect();
                     Row::Step {
                         action: v[..nu].to_vec(),
-                        obs: v[nu..o].to_vec(),
-                        reward3: v[o..o + 3].to_vec(),
-                        reward2: v[o + 3..].to_vec(),
+                        obs: v[nu..nu + obs_dim].to_vec(),
+                        rewards,
                         terminated: fields[n - 2] == "1",
                         truncated: fields[n - 1] == "1",
                     }
@@ -154,27 +188,46 @@ fn relative_error(native: &[f64], python: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Replays `csv` on the native `id` built with `options`; returns the worst errors.
+/// Replays `csv` (`steps` steps) on the native `id` built with `options`,
+/// the episodes truncated after `limit` steps; returns the worst errors.
 fn replay<E: Native>(
     id: &str,
     sizes: (usize, usize, usize),
     options: &[(&str, &str)],
     csv: &str,
 ) -> Worst {
+    let limit = registered_limit(id)
+        .flatten()
+        .expect("registered with a limit");
+    assert_eq!(limit, 1000);
+    replay_steps::<E>(id, sizes, options, csv, 1000, limit)
+}
+
+fn replay_steps<E: Native>(
+    id: &str,
+    sizes: (usize, usize, usize),
+    options: &[(&str, &str)],
+    csv: &str,
+    expected_steps: usize,
+    limit: usize,
+) -> Worst {
     let cost_objective = !id.contains("2obj");
+    // Hopper's and Ant's recordings carry both ids' rewards; Humanoid's its own.
+    let lockstep = !id.starts_with("mo-humanoid");
     let opts = options
         .iter()
         .fold(EnvOptions::new(), |o, (k, v)| o.with(k, v));
     let mut env = E::build(id, cost_objective, opts).unwrap();
     let obs_dim = env.spec().obs_dim();
-    let limit = registered_limit(id)
-        .flatten()
-        .expect("registered with a limit");
-    assert_eq!(limit, 1000);
+    let reward_dims: &[usize] = if lockstep {
+        &[3, 2]
+    } else {
+        &[env.spec().reward_dim()]
+    };
     let mut obs = vec![0.0; obs_dim];
     let mut reward = vec![0.0; env.spec().reward_dim()];
     let (mut worst, mut steps, mut elapsed, mut episodes) = (Worst::default(), 0, 0, 0);
-    for row in rows(csv, sizes, obs_dim) {
+    for row in rows(csv, sizes, obs_dim, reward_dims) {
         match row {
             Row::Reset {
                 qpos,
@@ -192,8 +245,7 @@ fn replay<E: Native>(
             Row::Step {
                 action,
                 obs: expected,
-                reward3,
-                reward2,
+                rewards,
                 terminated,
                 truncated,
             } => {
@@ -201,7 +253,7 @@ fn replay<E: Native>(
                     .step(Action::Continuous(&action), &mut obs, &mut reward)
                     .unwrap();
                 elapsed += 1;
-                let expected_reward = if cost_objective { &reward3 } else { &reward2 };
+                let expected_reward = &rewards[usize::from(lockstep && !cost_objective)];
                 let (e_obs, e_reward) = (
                     relative_error(&obs, &expected),
                     relative_error(&reward, expected_reward),
@@ -222,7 +274,7 @@ fn replay<E: Native>(
             }
         }
     }
-    assert_eq!(steps, 1000, "{id}: the recording has 1000 steps");
+    assert_eq!(steps, expected_steps, "{id}: the recording's steps");
     println!("{id}: {steps} steps, {episodes} episodes, largest relative error {worst:?}");
     worst
 }
@@ -236,7 +288,13 @@ fn random_actions_match_python_with_terminations() {
         replay::<Ant>(id, ANT, &[], ANT_RANDOM);
     }
     // The recordings must exercise termination, or the flags are untested.
-    for (csv, least) in [(RANDOM, 10), (ANT_RANDOM, 2), (ANT_OPTIONS, 10)] {
+    replay_steps::<Humanoid>("mo-humanoid-v5", HUMANOID, &[], HUMANOID_RANDOM, 200, 1000);
+    for (csv, least) in [
+        (RANDOM, 10),
+        (ANT_RANDOM, 2),
+        (ANT_OPTIONS, 10),
+        (HUMANOID_RANDOM, 5),
+    ] {
         let resets = csv.lines().filter(|l| l.starts_with("reset")).count();
         assert!(resets > least, "only {resets} episodes");
     }
@@ -268,6 +326,41 @@ fn options_match_python_over_a_truncated_episode() {
     for id in ["mo-hopper-v5", "mo-hopper-2obj-v5"] {
         replay::<Hopper>(id, HOPPER, &options, OPTIONS);
     }
+}
+
+#[test]
+fn humanoid_options_match_python() {
+    let options = [
+        ("terminate_when_unhealthy", "false"),
+        ("ctrl_cost_weight", "0.2"),
+        ("contact_cost_weight", "1e-6"),
+        ("contact_cost_range", "(0.01, 0.5)"),
+        ("healthy_reward", "2.0"),
+        ("healthy_z_range", "(0.9, 2.1)"),
+        ("reset_noise_scale", "0.05"),
+        ("exclude_current_positions_from_observation", "false"),
+        ("include_cinert_in_observation", "false"),
+        ("include_cvel_in_observation", "false"),
+    ];
+    // Recorded with max_episode_steps=100: a truncation at step 100, then a fresh episode.
+    replay_steps::<Humanoid>(
+        "mo-humanoid-v5",
+        HUMANOID,
+        &options,
+        HUMANOID_OPTIONS,
+        150,
+        100,
+    );
+    let resets = HUMANOID_OPTIONS
+        .lines()
+        .filter(|l| l.starts_with("reset"))
+        .count();
+    assert_eq!(resets, 2);
+    // The contact cost range must clip on both sides, or the clip is untested
+    // (counted by the script from Python's `info["reward_contact"]`).
+    let counts = stats_row(HUMANOID_OPTIONS, "# contact_cost");
+    let count = |k: usize| counts[k].trim().parse::<usize>().unwrap();
+    assert!(count(0) > 0 && count(1) > 0 && count(2) > 0, "{counts:?}");
 }
 
 fn stats_row<'a>(csv: &'a str, kind: &str) -> Vec<&'a str> {
@@ -391,6 +484,22 @@ fn reset_distribution_matches_python_and_the_closed_form() {
         })
         .collect();
     check_moments("ant", (&mean, &std), &init, &sigma, &se, ANT_RESETS);
+
+    // Humanoid: U(init − s, init + s) for qpos and qvel, s = 1e-2;
+    // init_qpos = [0, 0, 1.4, 1, 0, 0, 0, 0 × 17] (the torso's free joint).
+    let n: usize = stats_row(HUMANOID_RESETS, "count")[0].parse().unwrap();
+    let mut humanoid = Humanoid::from_options("mo-humanoid-v5", EnvOptions::new()).unwrap();
+    let (mean, std) = reset_moments(&mut humanoid, n, 9);
+    let mut init = vec![0.0; 47];
+    (init[2], init[3]) = (1.4, 1.0);
+    check_moments(
+        "humanoid",
+        (&mean, &std),
+        &init,
+        &[1e-2 / 3f64.sqrt(); 47],
+        &[UNIFORM_STD_SE; 47],
+        HUMANOID_RESETS,
+    );
 }
 
 #[test]
@@ -418,6 +527,7 @@ fn plain_ids_are_native_and_gym_ids_python() {
             2,
             vec!["x_velocity", "y_velocity"],
         ),
+        ("mo-humanoid-v5", 348, 17, 2, vec!["forward", "energy"]),
     ] {
         assert_eq!(registry::python_id(id), None, "{id} is native");
         assert_eq!(
@@ -449,6 +559,19 @@ fn bad_options_and_actions_are_errors_that_say_why() {
     assert!(bad(EnvOptions::new().with("xml_file", "x.xml")).contains("unknown option 'xml_file'"));
     assert!(bad(EnvOptions::new().with("healthy_z_range", "0.7")).contains("healthy_z_range"));
     assert!(bad(EnvOptions::new().with("frame_skip", "0")).contains("frame_skip"));
+    // Humanoid has one id, no `cost_objective` (MO-Gymnasium's has none).
+    let bad_humanoid = |options: EnvOptions| match make("mo-humanoid-v5", options) {
+        Err(EnvError::BadOption { message, .. }) => message,
+        Err(e) => panic!("wrong error {e}"),
+        Ok(_) => panic!("accepted"),
+    };
+    let unknown = bad_humanoid(EnvOptions::new().with("cost_objective", "false"));
+    assert!(
+        unknown.contains("unknown option 'cost_objective'"),
+        "{unknown}"
+    );
+    let range = bad_humanoid(EnvOptions::new().with("contact_cost_range", "10"));
+    assert!(range.contains("contact_cost_range"), "{range}");
     let ranged = make(
         "mo-hopper-v5",
         EnvOptions::new().with("healthy_z_range", "(0.5, inf)"),
@@ -488,7 +611,7 @@ fn wheel_asset(name: &str) -> PathBuf {
 
 #[test]
 fn the_models_are_the_gymnasium_wheels() {
-    for name in ["hopper.xml", "ant.xml"] {
+    for name in ["hopper.xml", "ant.xml", "humanoid.xml"] {
         let ours = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("src/env/mujoco/assets")
             .join(name);

@@ -12,7 +12,7 @@
 //! id is unknown, whether or not Python could run, and then what the bridge
 //! said (not registered with Gymnasium, or why it could not ask).
 //!
-//! The MuJoCo ids (`mo-hopper-v5`, `mo-ant-v5`, …) are native: built with the cargo
+//! The MuJoCo ids (`mo-hopper-v5`, `mo-ant-v5`, `mo-humanoid-v5`, …) are native: built with the cargo
 //! feature `mujoco` they are [`super::mujoco`]'s envs; without it, asking for
 //! one is an error that names the feature and `scripts/setup-mujoco.sh` (and
 //! `gym:ID`, the Python env, which needs neither).
@@ -102,12 +102,17 @@ const ENTRIES: &[Entry] = &[
         max_episode_steps: Some(1000),
         build: mujoco_builds::ant_2obj,
     },
+    Entry {
+        id: "mo-humanoid-v5",
+        max_episode_steps: Some(1000),
+        build: mujoco_builds::humanoid,
+    },
 ];
 
 /// The MuJoCo entries' constructors, with the `mujoco` feature.
 #[cfg(feature = "mujoco")]
 mod mujoco_builds {
-    use super::super::mujoco::{Ant, Hopper};
+    use super::super::mujoco::{Ant, Hopper, Humanoid};
     use super::{EnvError, EnvOptions, MoEnv, boxed};
 
     pub(super) fn hopper(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
@@ -121,6 +126,9 @@ mod mujoco_builds {
     }
     pub(super) fn ant_2obj(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
         boxed(Ant::from_options("mo-ant-2obj-v5", false, o))
+    }
+    pub(super) fn humanoid(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        boxed(Humanoid::from_options("mo-humanoid-v5", o))
     }
 }
 
@@ -148,6 +156,9 @@ mod mujoco_builds {
     }
     pub(super) fn ant_2obj(_: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
         Err(needs_feature("mo-ant-2obj-v5"))
+    }
+    pub(super) fn humanoid(_: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        Err(needs_feature("mo-humanoid-v5"))
     }
 }
 
@@ -276,6 +287,7 @@ mod tests {
             "mo-hopper-2obj-v5",
             "mo-ant-v5",
             "mo-ant-2obj-v5",
+            "mo-humanoid-v5",
         ] {
             assert_eq!(python_id(id), None, "{id} must not fall through to Python");
             match make(id, EnvOptions::new()) {

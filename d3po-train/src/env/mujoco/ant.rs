@@ -37,13 +37,9 @@
 //! `include_cfrc_ext_in_observation`, `frame_skip`. The reset noise comes
 //! from the env's ChaCha8 stream, not NumPy's (same distribution).
 
-use rand_chacha::ChaCha8Rng;
-
-use super::sim::Sim;
-use super::{numpy_sum, parse_range};
-use crate::env::checks::{check_len, clip_continuous};
-use crate::env::seeding;
-use crate::env::{Action, ActionSpace, BoxSpace, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo};
+use super::locomotion::{Locomotion, ResetNoise, np_clip, take_frame_skip, take_range};
+use super::numpy_sum;
+use crate::env::{Action, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo};
 
 const XML: &str = include_str!("assets/ant.xml");
 
@@ -117,67 +113,41 @@ const OPTIONS: &[&str] = &[
 
 /// The MO-Gymnasium Ant.
 pub struct Ant {
-    spec: EnvSpec,
+    core: Locomotion,
     config: AntConfig,
-    sim: Sim,
-    rng: ChaCha8Rng,
-    ctrl: Vec<f64>,
     squares: Vec<f64>,
     /// Contact forces clipped to `contact_force_range`, all bodies, flat.
     contact: Vec<f64>,
-    active: bool,
 }
 
 impl Ant {
     /// Builds the env `id` from `config`.
     pub fn new(id: &str, config: AntConfig) -> Result<Self, EnvError> {
-        let bad = |message: String| EnvError::BadOption {
-            env: id.to_string(),
-            message,
-        };
-        if config.frame_skip == 0 {
-            return Err(bad("frame_skip=0: must be at least 1".into()));
-        }
-        let sim = Sim::load(id, XML, config.frame_skip)?;
-        if config.main_body >= sim.nbody() {
-            return Err(bad(format!(
-                "main_body={} is not a body index (the model has {})",
-                config.main_body,
-                sim.nbody()
-            )));
-        }
-        let obs_dim = sim.nq() + sim.nv()
-            - 2 * usize::from(config.exclude_current_positions_from_observation)
-            + 6 * (sim.nbody() - 1) * usize::from(config.include_cfrc_ext_in_observation);
-        let range = sim.ctrl_range();
-        let (objectives, ref_point): (&[&str], &[f64]) = if config.cost_objective {
-            (&["x_velocity", "y_velocity", "energy"], &[-100.0; 3])
+        let objectives: &[&str] = if config.cost_objective {
+            &["x_velocity", "y_velocity", "energy"]
         } else {
-            (&["x_velocity", "y_velocity"], &[-100.0; 2])
+            &["x_velocity", "y_velocity"]
         };
-        let spec = EnvSpec {
-            id: id.to_string(),
-            obs_space: BoxSpace::uniform(obs_dim, f64::NEG_INFINITY, f64::INFINITY),
-            action_space: ActionSpace::Box(BoxSpace {
-                low: range.iter().map(|r| r[0]).collect(),
-                high: range.iter().map(|r| r[1]).collect(),
-            }),
-            objectives: objectives.iter().map(|s| s.to_string()).collect(),
-            ref_point: ref_point.to_vec(),
-            // The paper's App. I, as the bridge reports it for this id.
-            gamma: 0.99,
-            max_episode_steps: None,
-            clips_actions: true,
-        };
+        let c = &config;
+        let core = Locomotion::new(id, XML, c.frame_skip, objectives, |sim| {
+            sim.nq() + sim.nv() - 2 * usize::from(c.exclude_current_positions_from_observation)
+                + 6 * (sim.nbody() - 1) * usize::from(c.include_cfrc_ext_in_observation)
+        })?;
+        let nbody = core.sim.nbody();
+        if config.main_body >= nbody {
+            return Err(EnvError::BadOption {
+                env: id.to_string(),
+                message: format!(
+                    "main_body={} is not a body index (the model has {nbody})",
+                    config.main_body
+                ),
+            });
+        }
         Ok(Ant {
-            ctrl: vec![0.0; sim.nu()],
-            squares: Vec::with_capacity(6 * sim.nbody()),
-            contact: vec![0.0; 6 * sim.nbody()],
-            spec,
+            squares: Vec::with_capacity(6 * nbody),
+            contact: vec![0.0; 6 * nbody],
+            core,
             config,
-            sim,
-            rng: seeding::unseeded(),
-            active: false,
         })
     }
 
@@ -189,9 +159,6 @@ impl Ant {
         mut options: EnvOptions,
     ) -> Result<Self, EnvError> {
         let d = AntConfig::new(cost_objective);
-        let range = |options: &mut EnvOptions, key: &str, default| {
-            Ok::<_, EnvError>(options.take(id, key, parse_range)?.unwrap_or(default))
-        };
         let config = AntConfig {
             cost_objective: options.take_bool(id, "cost_objective", d.cost_objective)?,
             forward_reward_weight: options.take_f64(
@@ -214,8 +181,13 @@ impl Ant {
                 "terminate_when_unhealthy",
                 d.terminate_when_unhealthy,
             )?,
-            healthy_z_range: range(&mut options, "healthy_z_range", d.healthy_z_range)?,
-            contact_force_range: range(&mut options, "contact_force_range", d.contact_force_range)?,
+            healthy_z_range: take_range(&mut options, id, "healthy_z_range", d.healthy_z_range)?,
+            contact_force_range: take_range(
+                &mut options,
+                id,
+                "contact_force_range",
+                d.contact_force_range,
+            )?,
             reset_noise_scale: options.take_f64(id, "reset_noise_scale", d.reset_noise_scale)?,
             exclude_current_positions_from_observation: options.take_bool(
                 id,
@@ -227,11 +199,7 @@ impl Ant {
                 "include_cfrc_ext_in_observation",
                 d.include_cfrc_ext_in_observation,
             )?,
-            frame_skip: options
-                .take(id, "frame_skip", |v| {
-                    v.parse::<usize>().ok().filter(|&n| n > 0)
-                })?
-                .unwrap_or(d.frame_skip),
+            frame_skip: take_frame_skip(&mut options, id, d.frame_skip)?,
         };
         options.finish(id, OPTIONS)?;
         Ant::new(id, config)
@@ -250,28 +218,19 @@ impl Ant {
         qvel: &[f64],
         obs: &mut [f64],
     ) -> Result<(), EnvError> {
-        check_len(&self.spec.id, "qpos", qpos.len(), self.sim.nq())?;
-        check_len(&self.spec.id, "qvel", qvel.len(), self.sim.nv())?;
-        check_len(
-            &self.spec.id,
-            "observation buffer",
-            obs.len(),
-            self.spec.obs_dim(),
-        )?;
-        self.sim.reset_to(qpos, qvel);
-        self.active = true;
+        self.core.set_state(qpos, qvel, obs)?;
         self.write_obs(obs);
         Ok(())
     }
 
     /// Joint positions `qpos` (free joint: x, y, z, quaternion; 8 hinges).
     pub fn qpos(&self) -> &[f64] {
-        self.sim.qpos()
+        self.core.sim.qpos()
     }
 
     /// Joint velocities `qvel`.
     pub fn qvel(&self) -> &[f64] {
-        self.sim.qvel()
+        self.core.sim.qvel()
     }
 
     /// `contact_forces`: `cfrc_ext` clipped, into `self.contact`.
@@ -280,19 +239,17 @@ impl Ant {
         for (c, &f) in self
             .contact
             .iter_mut()
-            .zip(self.sim.cfrc_ext().iter().flatten())
+            .zip(self.core.sim.cfrc_ext().as_flattened())
         {
-            // np.clip = minimum(maximum(f, lo), hi): NaN passes through.
-            let at_least = if f < lo { lo } else { f };
-            *c = if at_least > hi { hi } else { at_least };
+            *c = np_clip(f, lo, hi);
         }
     }
 
     fn write_obs(&mut self, obs: &mut [f64]) {
         self.clip_contact_forces();
         let skip = 2 * usize::from(self.config.exclude_current_positions_from_observation);
-        let qpos = &self.sim.qpos()[skip..];
-        let qvel = self.sim.qvel();
+        let qpos = &self.core.sim.qpos()[skip..];
+        let qvel = self.core.sim.qvel();
         let (pos, rest) = obs.split_at_mut(qpos.len());
         let (vel, forces) = rest.split_at_mut(qvel.len());
         pos.copy_from_slice(qpos);
@@ -302,7 +259,7 @@ impl Ant {
     }
 
     fn is_healthy(&self) -> bool {
-        let (qpos, qvel) = (self.sim.qpos(), self.sim.qvel());
+        let (qpos, qvel) = (self.core.sim.qpos(), self.core.sim.qvel());
         let (lo, hi) = self.config.healthy_z_range;
         qpos.iter().chain(qvel).all(|x| x.is_finite()) && lo <= qpos[2] && qpos[2] <= hi
     }
@@ -310,20 +267,13 @@ impl Ant {
 
 impl MoEnv for Ant {
     fn spec(&self) -> &EnvSpec {
-        &self.spec
+        &self.core.spec
     }
 
     fn reset(&mut self, seed: Option<u64>, obs: &mut [f64]) -> Result<(), EnvError> {
-        check_len(
-            &self.spec.id,
-            "observation buffer",
-            obs.len(),
-            self.spec.obs_dim(),
-        )?;
-        seeding::reseed(&mut self.rng, seed);
-        self.sim
-            .reset_uniform_normal(&mut self.rng, self.config.reset_noise_scale);
-        self.active = true;
+        let scale = self.config.reset_noise_scale;
+        self.core
+            .reset(seed, obs, ResetNoise::UniformNormal, scale)?;
         self.write_obs(obs);
         Ok(())
     }
@@ -334,26 +284,13 @@ impl MoEnv for Ant {
         obs: &mut [f64],
         reward: &mut [f64],
     ) -> Result<StepInfo, EnvError> {
-        let id = &self.spec.id;
-        if !self.active {
-            return Err(EnvError::NeedsReset { env: id.clone() });
-        }
-        let ActionSpace::Box(space) = &self.spec.action_space else {
-            unreachable!("the ant's action space is a box")
-        };
-        clip_continuous(id, action, space, &mut self.ctrl)?;
-        let Action::Continuous(raw) = action else {
-            unreachable!("clip_continuous accepts continuous actions only")
-        };
-        check_len(id, "observation buffer", obs.len(), self.spec.obs_dim())?;
-        check_len(id, "reward buffer", reward.len(), self.spec.reward_dim())?;
-
+        let raw = self.core.begin_step(action, obs, reward)?;
         let body = self.config.main_body;
-        let before = self.sim.xpos(body);
-        self.sim.step(&self.ctrl);
-        self.sim.rne_post_constraint();
-        let after = self.sim.xpos(body);
-        let dt = self.sim.dt();
+        let before = self.core.sim.xpos(body);
+        self.core.simulate();
+        self.core.sim.rne_post_constraint();
+        let after = self.core.sim.xpos(body);
+        let dt = self.core.sim.dt();
         let (x_velocity, y_velocity) = ((after[0] - before[0]) / dt, (after[1] - before[1]) / dt);
         let reward_ctrl =
             -(self.config.ctrl_cost_weight * numpy_sum::sum_of_squares(raw, &mut self.squares));
@@ -375,11 +312,8 @@ impl MoEnv for Ant {
             reward[0] = finish(add(x_velocity as f32, reward_ctrl));
             reward[1] = finish(add(y_velocity as f32, reward_ctrl));
         }
-        let terminated = !healthy && self.config.terminate_when_unhealthy;
-        self.active = !terminated;
-        Ok(StepInfo {
-            terminated,
-            truncated: false,
-        })
+        Ok(self
+            .core
+            .end_step(healthy, self.config.terminate_when_unhealthy))
     }
 }

@@ -43,13 +43,9 @@
 //!
 //! [`TimeLimit`]: crate::env::TimeLimit
 
-use rand_chacha::ChaCha8Rng;
-
-use super::sim::Sim;
-use super::{numpy_sum, parse_range};
-use crate::env::checks::{check_len, clip_continuous};
-use crate::env::seeding;
-use crate::env::{Action, ActionSpace, BoxSpace, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo};
+use super::locomotion::{Locomotion, ResetNoise, take_frame_skip, take_range};
+use super::numpy_sum;
+use crate::env::{Action, EnvError, EnvOptions, EnvSpec, MoEnv, StepInfo};
 
 const XML: &str = include_str!("assets/hopper.xml");
 
@@ -116,55 +112,27 @@ const OPTIONS: &[&str] = &[
 
 /// The MO-Gymnasium Hopper.
 pub struct Hopper {
-    spec: EnvSpec,
+    core: Locomotion,
     config: HopperConfig,
-    sim: Sim,
-    rng: ChaCha8Rng,
-    ctrl: Vec<f64>,
     squares: Vec<f64>,
-    active: bool,
 }
 
 impl Hopper {
     /// Builds the env `id` from `config`.
     pub fn new(id: &str, config: HopperConfig) -> Result<Self, EnvError> {
-        if config.frame_skip == 0 {
-            return Err(EnvError::BadOption {
-                env: id.to_string(),
-                message: "frame_skip=0: must be at least 1".into(),
-            });
-        }
-        let sim = Sim::load(id, XML, config.frame_skip)?;
-        let obs_dim =
-            sim.nq() + sim.nv() - usize::from(config.exclude_current_positions_from_observation);
-        let range = sim.ctrl_range();
-        let (objectives, ref_point): (&[&str], &[f64]) = if config.cost_objective {
-            (&["forward", "height", "energy"], &[-100.0; 3])
+        let objectives: &[&str] = if config.cost_objective {
+            &["forward", "height", "energy"]
         } else {
-            (&["forward", "height"], &[-100.0; 2])
+            &["forward", "height"]
         };
-        let spec = EnvSpec {
-            id: id.to_string(),
-            obs_space: BoxSpace::uniform(obs_dim, f64::NEG_INFINITY, f64::INFINITY),
-            action_space: ActionSpace::Box(BoxSpace {
-                low: range.iter().map(|r| r[0]).collect(),
-                high: range.iter().map(|r| r[1]).collect(),
-            }),
-            objectives: objectives.iter().map(|s| s.to_string()).collect(),
-            ref_point: ref_point.to_vec(),
-            // The paper's App. I, as the bridge reports it for this id.
-            gamma: 0.99,
-            max_episode_steps: None,
-            clips_actions: true,
-        };
+        let exclude = usize::from(config.exclude_current_positions_from_observation);
+        let core = Locomotion::new(id, XML, config.frame_skip, objectives, |sim| {
+            sim.nq() + sim.nv() - exclude
+        })?;
         Ok(Hopper {
-            ctrl: vec![0.0; sim.nu()],
-            squares: Vec::with_capacity(sim.nu()),
-            spec,
+            squares: Vec::with_capacity(core.sim.nu()),
+            core,
             config,
-            sim,
-            rng: seeding::unseeded(),
-            active: false,
         })
     }
 
@@ -176,9 +144,6 @@ impl Hopper {
         mut options: EnvOptions,
     ) -> Result<Self, EnvError> {
         let d = HopperConfig::new(cost_objective);
-        let range = |options: &mut EnvOptions, key: &str, default| {
-            Ok::<_, EnvError>(options.take(id, key, parse_range)?.unwrap_or(default))
-        };
         let config = HopperConfig {
             cost_objective: options.take_bool(id, "cost_objective", d.cost_objective)?,
             forward_reward_weight: options.take_f64(
@@ -193,20 +158,26 @@ impl Hopper {
                 "terminate_when_unhealthy",
                 d.terminate_when_unhealthy,
             )?,
-            healthy_state_range: range(&mut options, "healthy_state_range", d.healthy_state_range)?,
-            healthy_z_range: range(&mut options, "healthy_z_range", d.healthy_z_range)?,
-            healthy_angle_range: range(&mut options, "healthy_angle_range", d.healthy_angle_range)?,
+            healthy_state_range: take_range(
+                &mut options,
+                id,
+                "healthy_state_range",
+                d.healthy_state_range,
+            )?,
+            healthy_z_range: take_range(&mut options, id, "healthy_z_range", d.healthy_z_range)?,
+            healthy_angle_range: take_range(
+                &mut options,
+                id,
+                "healthy_angle_range",
+                d.healthy_angle_range,
+            )?,
             reset_noise_scale: options.take_f64(id, "reset_noise_scale", d.reset_noise_scale)?,
             exclude_current_positions_from_observation: options.take_bool(
                 id,
                 "exclude_current_positions_from_observation",
                 d.exclude_current_positions_from_observation,
             )?,
-            frame_skip: options
-                .take(id, "frame_skip", |v| {
-                    v.parse::<usize>().ok().filter(|&n| n > 0)
-                })?
-                .unwrap_or(d.frame_skip),
+            frame_skip: take_frame_skip(&mut options, id, d.frame_skip)?,
         };
         options.finish(id, OPTIONS)?;
         Hopper::new(id, config)
@@ -227,42 +198,33 @@ impl Hopper {
         qvel: &[f64],
         obs: &mut [f64],
     ) -> Result<(), EnvError> {
-        check_len(&self.spec.id, "qpos", qpos.len(), self.sim.nq())?;
-        check_len(&self.spec.id, "qvel", qvel.len(), self.sim.nv())?;
-        check_len(
-            &self.spec.id,
-            "observation buffer",
-            obs.len(),
-            self.spec.obs_dim(),
-        )?;
-        self.sim.reset_to(qpos, qvel);
-        self.active = true;
+        self.core.set_state(qpos, qvel, obs)?;
         self.write_obs(obs);
         Ok(())
     }
 
     /// Joint positions `qpos` (x, z, torso angle, thigh, leg, foot).
     pub fn qpos(&self) -> &[f64] {
-        self.sim.qpos()
+        self.core.sim.qpos()
     }
 
     /// Joint velocities `qvel`.
     pub fn qvel(&self) -> &[f64] {
-        self.sim.qvel()
+        self.core.sim.qvel()
     }
 
     fn write_obs(&self, obs: &mut [f64]) {
         let skip = usize::from(self.config.exclude_current_positions_from_observation);
-        let qpos = &self.sim.qpos()[skip..];
+        let qpos = &self.core.sim.qpos()[skip..];
         let (pos, vel) = obs.split_at_mut(qpos.len());
         pos.copy_from_slice(qpos);
-        for (o, &v) in vel.iter_mut().zip(self.sim.qvel()) {
+        for (o, &v) in vel.iter_mut().zip(self.core.sim.qvel()) {
             *o = v.clamp(-10.0, 10.0);
         }
     }
 
     fn is_healthy(&self) -> bool {
-        let (qpos, qvel) = (self.sim.qpos(), self.sim.qvel());
+        let (qpos, qvel) = (self.core.sim.qpos(), self.core.sim.qvel());
         let inside = |(lo, hi): (f64, f64), x: f64| lo < x && x < hi;
         let c = &self.config;
         qpos[2..]
@@ -276,20 +238,12 @@ impl Hopper {
 
 impl MoEnv for Hopper {
     fn spec(&self) -> &EnvSpec {
-        &self.spec
+        &self.core.spec
     }
 
     fn reset(&mut self, seed: Option<u64>, obs: &mut [f64]) -> Result<(), EnvError> {
-        check_len(
-            &self.spec.id,
-            "observation buffer",
-            obs.len(),
-            self.spec.obs_dim(),
-        )?;
-        seeding::reseed(&mut self.rng, seed);
-        self.sim
-            .reset_uniform(&mut self.rng, self.config.reset_noise_scale);
-        self.active = true;
+        let scale = self.config.reset_noise_scale;
+        self.core.reset(seed, obs, ResetNoise::Uniform, scale)?;
         self.write_obs(obs);
         Ok(())
     }
@@ -300,24 +254,12 @@ impl MoEnv for Hopper {
         obs: &mut [f64],
         reward: &mut [f64],
     ) -> Result<StepInfo, EnvError> {
-        let id = &self.spec.id;
-        if !self.active {
-            return Err(EnvError::NeedsReset { env: id.clone() });
-        }
-        let ActionSpace::Box(space) = &self.spec.action_space else {
-            unreachable!("the hopper's action space is a box")
-        };
-        clip_continuous(id, action, space, &mut self.ctrl)?;
-        let Action::Continuous(raw) = action else {
-            unreachable!("clip_continuous accepts continuous actions only")
-        };
-        check_len(id, "observation buffer", obs.len(), self.spec.obs_dim())?;
-        check_len(id, "reward buffer", reward.len(), self.spec.reward_dim())?;
-
-        let x_before = self.sim.qpos()[0];
-        self.sim.step(&self.ctrl);
-        let x_velocity = (self.sim.qpos()[0] - x_before) / self.sim.dt();
-        let height = 10.0 * (self.sim.qpos()[1] - self.sim.init_qpos()[1]);
+        let raw = self.core.begin_step(action, obs, reward)?;
+        let x_before = self.core.sim.qpos()[0];
+        self.core.simulate();
+        let sim = &self.core.sim;
+        let x_velocity = (sim.qpos()[0] - x_before) / sim.dt();
+        let height = 10.0 * (sim.qpos()[1] - sim.init_qpos()[1]);
         let sum_sq = numpy_sum::sum_of_squares(raw, &mut self.squares);
         let reward_ctrl = -(self.config.ctrl_cost_weight * sum_sq);
         let healthy = self.is_healthy();
@@ -335,11 +277,8 @@ impl MoEnv for Hopper {
             reward[1] = f64::from(add_survive(add_ctrl(height)));
         }
         self.write_obs(obs);
-        let terminated = !healthy && self.config.terminate_when_unhealthy;
-        self.active = !terminated;
-        Ok(StepInfo {
-            terminated,
-            truncated: false,
-        })
+        Ok(self
+            .core
+            .end_step(healthy, self.config.terminate_when_unhealthy))
     }
 }

@@ -5,9 +5,13 @@
 //! * [`sim`]: the model and data of one env and the operations Gymnasium's
 //!   `MujocoEnv` performs on them (load, reset, set state, step), shared by
 //!   every env here.
+//! * [`locomotion`]: what the envs do alike around their own observation and
+//!   reward (spec, episode state, action checks, common options).
 //! * [`numpy_sum`]: `np.sum` in NumPy's order of additions, for the costs.
 //! * [`hopper`]: `mo-hopper-v5`, `mo-hopper-2obj-v5`.
 //! * [`ant`]: `mo-ant-v5`, `mo-ant-2obj-v5` (contact forces observed).
+//! * [`humanoid`]: `mo-humanoid-v5` (inertia, velocities, actuator and
+//!   contact forces observed).
 //!
 //! The model XMLs in `assets/` are Gymnasium's own (MIT, `assets/LICENSE-gymnasium`),
 //! compiled into the binary. The MuJoCo library is the one of the PyPI wheel
@@ -17,20 +21,11 @@
 
 pub mod ant;
 pub mod hopper;
+pub mod humanoid;
+mod locomotion;
 mod numpy_sum;
 mod sim;
 
 pub use ant::{Ant, AntConfig};
 pub use hopper::{Hopper, HopperConfig};
-
-/// A range option, `lo,hi` (brackets allowed, as Python prints a tuple),
-/// `inf` spelled out.
-fn parse_range(v: &str) -> Option<(f64, f64)> {
-    let inner = v.trim_matches(|c| matches!(c, '(' | ')' | '[' | ']'));
-    let (lo, hi) = inner.split_once(',')?;
-    let (lo, hi) = (
-        lo.trim().parse::<f64>().ok()?,
-        hi.trim().parse::<f64>().ok()?,
-    );
-    (!lo.is_nan() && !hi.is_nan()).then_some((lo, hi))
-}
+pub use humanoid::{Humanoid, HumanoidConfig};

@@ -10,7 +10,7 @@
 //! * step (`do_simulation`): `ctrl ← action`, `mj_step` `frame_skip` times,
 //!   then `mj_rnePostConstraint`. That last call only fills `cacc`,
 //!   `cfrc_int` and `cfrc_ext` (contact forces), which the dynamics never
-//!   read: an env that observes contact forces (Ant) makes it
+//!   read: an env that observes contact forces (Ant, Humanoid) makes it
 //!   ([`Sim::rne_post_constraint`]); Hopper skips it.
 
 use mujoco_rs::prelude::{MjData, MjModel};
@@ -94,7 +94,7 @@ impl Sim {
         self.reset_to(&qpos, &qvel);
     }
 
-    /// Ant's and Humanoid's `reset_model` noise: positions `init + U(−scale,
+    /// Ant's `reset_model` noise: positions `init + U(−scale,
     /// scale)` as in [`Sim::reset_uniform`], velocities `init + scale · N(0, 1)`.
     pub(crate) fn reset_uniform_normal(&mut self, rng: &mut ChaCha8Rng, scale: f64) {
         let qpos: Vec<f64> = self
@@ -119,6 +119,31 @@ impl Sim {
     /// Cartesian position of body `body`'s frame (`data.xpos`).
     pub(crate) fn xpos(&self, body: usize) -> [f64; 3] {
         self.data.xpos()[body]
+    }
+
+    /// Cartesian position of each body's centre of mass (`data.xipos`).
+    pub(crate) fn xipos(&self) -> &[[f64; 3]] {
+        self.data.xipos()
+    }
+
+    /// Mass of each body (`model.body_mass`), the world's (0) included.
+    pub(crate) fn body_mass(&self) -> &[f64] {
+        self.data.model().body_mass()
+    }
+
+    /// Com-based inertia and mass per body (`data.cinert`, 10 per body).
+    pub(crate) fn cinert(&self) -> &[[f64; 10]] {
+        self.data.cinert()
+    }
+
+    /// Com-based velocity per body (`data.cvel`, rotation then translation).
+    pub(crate) fn cvel(&self) -> &[[f64; 6]] {
+        self.data.cvel()
+    }
+
+    /// Actuator forces in joint space (`data.qfrc_actuator`, `nv`).
+    pub(crate) fn qfrc_actuator(&self) -> &[f64] {
+        self.data.qfrc_actuator()
     }
 
     /// Number of bodies, the world (0) included.
