@@ -2,7 +2,7 @@
 """Records the Python MuJoCo envs as fixtures for the native ones.
 
 Runs MO-Gymnasium 1.3.2's `mo-hopper-v5`, `mo-hopper-2obj-v5`, `mo-ant-v5`,
-`mo-ant-2obj-v5` and `mo-humanoid-v5` (Gymnasium 1.4.0,
+`mo-ant-2obj-v5`, `mo-humanoid-v5` and `mo-swimmer-v5` (Gymnasium 1.4.0,
 MuJoCo 3.17.0: the venv of scripts/setup-mujoco.sh, whose libmujoco.so.3.17.0 is
 the library the native envs link) and writes, in d3po-train/tests/data/mujoco/,
     hopper_random.csv   default options; 1,000 random actions, the episode
@@ -27,6 +27,11 @@ the library the native envs link) and writes, in d3po-train/tests/data/mujoco/,
                         cinert / cvel in the observation (142-d): 150 random
                         actions, truncated at step 100, then a fresh episode
     humanoid_resets.csv   mean and std of qpos, qvel over 10,000 seeded resets
+    swimmer_random.csv, swimmer_options.csv, swimmer_resets.csv   the same for
+                        Swimmer (1,000 steps each: it never terminates, so one
+                        episode truncated at 1,000; options: ctrl_cost_weight=0.01,
+                        reset_noise_scale=0.5, frame_skip=2,
+                        exclude_current_positions_from_observation=False)
 which d3po-train/tests/mujoco_envs.rs replays against the native envs
 (cargo test -p d3po-train --features mujoco --test mujoco_envs).
 
@@ -132,7 +137,7 @@ def single(path, what, env_id, kwargs, seed, steps, bound):
             action = rng.uniform(-1.2 * bound, 1.2 * bound, size=nu)
             obs, r, term, trunc, info = env.step(action.copy())
             assert r.dtype == np.float32
-            contact_costs.append(-info["reward_contact"])
+            contact_costs.append(-info.get("reward_contact", 0.0))
             f.write(f"step,{row(action)},{row(obs)},{row(r)},{int(term)},{int(trunc)}\n")
             if (term or trunc) and t + 1 < steps:
                 reset(None)
@@ -221,6 +226,24 @@ def main():
         0.4,
     )
     resets(os.path.join(OUT, "humanoid_resets.csv"), 9, "mo-humanoid-v5", "default reset_noise_scale 1e-2")
+    single(os.path.join(OUT, "swimmer_random.csv"),
+           f"{STEPS} random actions, default options: one episode truncated by the time limit",
+           "mo-swimmer-v5", {}, 10, STEPS, 1.0)
+    single(
+        os.path.join(OUT, "swimmer_options.csv"),
+        f"{STEPS} random actions, options: one episode truncated by the time limit",
+        "mo-swimmer-v5",
+        {
+            "ctrl_cost_weight": 0.01,
+            "reset_noise_scale": 0.5,
+            "exclude_current_positions_from_observation": False,
+            "frame_skip": 2,
+        },
+        11,
+        STEPS,
+        1.0,
+    )
+    resets(os.path.join(OUT, "swimmer_resets.csv"), 12, "mo-swimmer-v5", "default reset_noise_scale 0.1")
 
 
 if __name__ == "__main__":

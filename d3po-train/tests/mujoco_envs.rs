@@ -1,5 +1,5 @@
 //! The native MuJoCo envs (feature `mujoco`: `mo-hopper-v5`,
-//! `mo-hopper-2obj-v5`, `mo-ant-v5`, `mo-ant-2obj-v5`, `mo-humanoid-v5`)
+//! `mo-hopper-2obj-v5`, `mo-ant-v5`, `mo-ant-2obj-v5`, `mo-humanoid-v5`, `mo-swimmer-v5`)
 //! against the Python ones: MO-Gymnasium 1.3.2 on Gymnasium 1.4.0 and MuJoCo
 //! 3.17.0, recorded by `scripts/mujoco_reference.py` into `data/mujoco/`
 //! (the venv of `scripts/setup-mujoco.sh`, whose MuJoCo library is the one
@@ -21,7 +21,7 @@
 
 use std::path::{Path, PathBuf};
 
-use d3po_train::env::mujoco::{Ant, Hopper, Humanoid};
+use d3po_train::env::mujoco::{Ant, Hopper, Humanoid, Swimmer};
 use d3po_train::env::registry::{self, make, registered_limit};
 use d3po_train::env::{Action, EnvError, EnvOptions, MoEnv};
 
@@ -36,6 +36,9 @@ const ANT_RESETS: &str = include_str!("data/mujoco/ant_resets.csv");
 const HUMANOID_RANDOM: &str = include_str!("data/mujoco/humanoid_random.csv");
 const HUMANOID_OPTIONS: &str = include_str!("data/mujoco/humanoid_options.csv");
 const HUMANOID_RESETS: &str = include_str!("data/mujoco/humanoid_resets.csv");
+const SWIMMER_RANDOM: &str = include_str!("data/mujoco/swimmer_random.csv");
+const SWIMMER_OPTIONS: &str = include_str!("data/mujoco/swimmer_options.csv");
+const SWIMMER_RESETS: &str = include_str!("data/mujoco/swimmer_resets.csv");
 
 /// What the replay needs beyond `MoEnv`: the state, and setting it.
 trait Native: MoEnv {
@@ -83,10 +86,24 @@ impl Native for Humanoid {
     }
 }
 
+impl Native for Swimmer {
+    /// One id, no `cost_objective`.
+    fn build(id: &str, _: bool, options: EnvOptions) -> Result<Self, EnvError> {
+        Swimmer::from_options(id, options)
+    }
+    fn set_state(&mut self, qpos: &[f64], qvel: &[f64], obs: &mut [f64]) -> Result<(), EnvError> {
+        self.reset_to_state(qpos, qvel, obs)
+    }
+    fn state(&self) -> (&[f64], &[f64]) {
+        (self.qpos(), self.qvel())
+    }
+}
+
 /// Model sizes: (nq, nv, nu).
 const HOPPER: (usize, usize, usize) = (6, 6, 3);
 const ANT: (usize, usize, usize) = (15, 14, 8);
 const HUMANOID: (usize, usize, usize) = (24, 23, 17);
+const SWIMMER: (usize, usize, usize) = (5, 5, 2);
 
 /// Largest relative error allowed, |native − python| / max(|python|, 1e-12).
 const TOLERANCE: f64 = 1e-6;
@@ -212,8 +229,8 @@ fn replay_steps<E: Native>(
     limit: usize,
 ) -> Worst {
     let cost_objective = !id.contains("2obj");
-    // Hopper's and Ant's recordings carry both ids' rewards; Humanoid's its own.
-    let lockstep = !id.starts_with("mo-humanoid");
+    // Hopper's and Ant's recordings carry both ids' rewards; the others their own.
+    let lockstep = id.starts_with("mo-hopper") || id.starts_with("mo-ant");
     let opts = options
         .iter()
         .fold(EnvOptions::new(), |o, (k, v)| o.with(k, v));
@@ -326,6 +343,19 @@ fn options_match_python_over_a_truncated_episode() {
     for id in ["mo-hopper-v5", "mo-hopper-2obj-v5"] {
         replay::<Hopper>(id, HOPPER, &options, OPTIONS);
     }
+}
+
+#[test]
+fn swimmer_matches_python_over_truncated_episodes() {
+    // The swimmer never terminates: each recording is one episode cut at 1000.
+    replay::<Swimmer>("mo-swimmer-v5", SWIMMER, &[], SWIMMER_RANDOM);
+    let options = [
+        ("ctrl_cost_weight", "0.01"),
+        ("reset_noise_scale", "0.5"),
+        ("exclude_current_positions_from_observation", "false"),
+        ("frame_skip", "2"),
+    ];
+    replay::<Swimmer>("mo-swimmer-v5", SWIMMER, &options, SWIMMER_OPTIONS);
 }
 
 #[test]
@@ -500,6 +530,19 @@ fn reset_distribution_matches_python_and_the_closed_form() {
         &[UNIFORM_STD_SE; 47],
         HUMANOID_RESETS,
     );
+
+    // Swimmer: U(init − s, init + s) for qpos and qvel, s = 0.1; init = 0.
+    let n: usize = stats_row(SWIMMER_RESETS, "count")[0].parse().unwrap();
+    let mut swimmer = Swimmer::from_options("mo-swimmer-v5", EnvOptions::new()).unwrap();
+    let (mean, std) = reset_moments(&mut swimmer, n, 12);
+    check_moments(
+        "swimmer",
+        (&mean, &std),
+        &[0.0; 10],
+        &[0.1 / 3f64.sqrt(); 10],
+        &[UNIFORM_STD_SE; 10],
+        SWIMMER_RESETS,
+    );
 }
 
 #[test]
@@ -547,6 +590,18 @@ fn plain_ids_are_native_and_gym_ids_python() {
         assert_eq!(s.gamma, 0.99);
         assert!(s.clips_actions);
     }
+    // Swimmer is not in the paper's table: the bridge's defaults for an
+    // unlisted id with unbounded rewards (reference point 0, γ 1).
+    assert_eq!(registry::python_id("mo-swimmer-v5"), None);
+    let env = make("mo-swimmer-v5", EnvOptions::new()).unwrap();
+    let s = env.spec();
+    assert_eq!(
+        (s.obs_dim(), s.reward_dim(), s.action_space.len()),
+        (8, 2, 2)
+    );
+    assert_eq!(s.objectives, vec!["forward", "energy"]);
+    assert_eq!((s.ref_point.clone(), s.gamma), (vec![0.0; 2], 1.0));
+    assert_eq!(s.max_episode_steps, Some(1000));
 }
 
 #[test]
@@ -611,7 +666,7 @@ fn wheel_asset(name: &str) -> PathBuf {
 
 #[test]
 fn the_models_are_the_gymnasium_wheels() {
-    for name in ["hopper.xml", "ant.xml", "humanoid.xml"] {
+    for name in ["hopper.xml", "ant.xml", "humanoid.xml", "swimmer.xml"] {
         let ours = Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("src/env/mujoco/assets")
             .join(name);

@@ -12,7 +12,7 @@
 //! id is unknown, whether or not Python could run, and then what the bridge
 //! said (not registered with Gymnasium, or why it could not ask).
 //!
-//! The MuJoCo ids (`mo-hopper-v5`, `mo-ant-v5`, `mo-humanoid-v5`, …) are native: built with the cargo
+//! The MuJoCo ids (`mo-hopper-v5`, `mo-ant-v5`, `mo-humanoid-v5`, `mo-swimmer-v5`, …) are native: built with the cargo
 //! feature `mujoco` they are [`super::mujoco`]'s envs; without it, asking for
 //! one is an error that names the feature and `scripts/setup-mujoco.sh` (and
 //! `gym:ID`, the Python env, which needs neither).
@@ -107,12 +107,17 @@ const ENTRIES: &[Entry] = &[
         max_episode_steps: Some(1000),
         build: mujoco_builds::humanoid,
     },
+    Entry {
+        id: "mo-swimmer-v5",
+        max_episode_steps: Some(1000),
+        build: mujoco_builds::swimmer,
+    },
 ];
 
 /// The MuJoCo entries' constructors, with the `mujoco` feature.
 #[cfg(feature = "mujoco")]
 mod mujoco_builds {
-    use super::super::mujoco::{Ant, Hopper, Humanoid};
+    use super::super::mujoco::{Ant, Hopper, Humanoid, Swimmer};
     use super::{EnvError, EnvOptions, MoEnv, boxed};
 
     pub(super) fn hopper(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
@@ -129,6 +134,9 @@ mod mujoco_builds {
     }
     pub(super) fn humanoid(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
         boxed(Humanoid::from_options("mo-humanoid-v5", o))
+    }
+    pub(super) fn swimmer(o: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        boxed(Swimmer::from_options("mo-swimmer-v5", o))
     }
 }
 
@@ -159,6 +167,9 @@ mod mujoco_builds {
     }
     pub(super) fn humanoid(_: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
         Err(needs_feature("mo-humanoid-v5"))
+    }
+    pub(super) fn swimmer(_: EnvOptions) -> Result<Box<dyn MoEnv>, EnvError> {
+        Err(needs_feature("mo-swimmer-v5"))
     }
 }
 
@@ -288,6 +299,7 @@ mod tests {
             "mo-ant-v5",
             "mo-ant-2obj-v5",
             "mo-humanoid-v5",
+            "mo-swimmer-v5",
         ] {
             assert_eq!(python_id(id), None, "{id} must not fall through to Python");
             match make(id, EnvOptions::new()) {

@@ -1,4 +1,4 @@
-//! What every locomotion env here (Hopper, Ant, Humanoid) does the same way
+//! What every locomotion env here (Hopper, Ant, Humanoid, Swimmer) does the same way
 //! around its own observation and reward: the spec from the model, the
 //! episode state (reset, set state, "needs a reset" after a termination),
 //! the checks and the clipping of each step's action, the options every env
@@ -19,7 +19,7 @@ use crate::env::{Action, ActionSpace, BoxSpace, EnvError, EnvOptions, EnvSpec, S
 /// How `reset_model` perturbs the initial state.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum ResetNoise {
-    /// `init + U(−s, s)` for positions and velocities (Hopper, Humanoid).
+    /// `init + U(−s, s)` for positions and velocities (Hopper, Humanoid, Swimmer).
     Uniform,
     /// Positions `init + U(−s, s)`, velocities `init + s · N(0, 1)` (Ant).
     UniformNormal,
@@ -40,8 +40,8 @@ impl Locomotion {
     /// Compiles `xml` for env `id` with `frame_skip` physics steps per env
     /// step; the observation has `obs_dim(&sim)` entries. The action box is
     /// the actuators' `ctrlrange`; the reference point −100 per objective and
-    /// γ = 0.99, the paper's App. I as the bridge reports these ids
-    /// (`env::gym::protocol`'s table).
+    /// γ = 0.99, the paper's App. I as the bridge reports its ids
+    /// (`env::gym::protocol`'s table; an env outside it sets its own).
     pub(crate) fn new(
         id: &str,
         xml: &str,

@@ -12,6 +12,7 @@
 //! * [`ant`]: `mo-ant-v5`, `mo-ant-2obj-v5` (contact forces observed).
 //! * [`humanoid`]: `mo-humanoid-v5` (inertia, velocities, actuator and
 //!   contact forces observed).
+//! * [`swimmer`]: `mo-swimmer-v5` (never terminates).
 //!
 //! The model XMLs in `assets/` are Gymnasium's own (MIT, `assets/LICENSE-gymnasium`),
 //! compiled into the binary. The MuJoCo library is the one of the PyPI wheel
@@ -25,7 +26,9 @@ pub mod humanoid;
 mod locomotion;
 mod numpy_sum;
 mod sim;
+pub mod swimmer;
 
 pub use ant::{Ant, AntConfig};
 pub use hopper::{Hopper, HopperConfig};
 pub use humanoid::{Humanoid, HumanoidConfig};
+pub use swimmer::{Swimmer, SwimmerConfig};
