@@ -1,6 +1,6 @@
 //! The native MuJoCo envs (feature `mujoco`: `mo-hopper-v5`,
-//! `mo-hopper-2obj-v5`, `mo-ant-v5`, `mo-ant-2obj-v5`, `mo-humanoid-v5`, `mo-swimmer-v5`)
-//! against the Python ones: MO-Gymnasium 1.3.2 on Gymnasium 1.4.0 and MuJoCo
+//! `mo-hopper-2obj-v5`, `mo-ant-v5`, `mo-ant-2obj-v5`, `mo-humanoid-v5`,
+//! `mo-swimmer-v5`) against the Python ones: MO-Gymnasium 1.3.2 on Gymnasium 1.4.0 and MuJoCo
 //! 3.17.0, recorded by `scripts/mujoco_reference.py` into `data/mujoco/`
 //! (the venv of `scripts/setup-mujoco.sh`, whose MuJoCo library is the one
 //! this build links). Run:
@@ -13,8 +13,8 @@
 //! From each recorded reset state (set through MuJoCo, as Gymnasium's
 //! `set_state` does) the recorded actions must give the recorded
 //! observations, reward vectors (of both ids where two share the dynamics)
-//! and termination / truncation
-//! flags within a relative error of 1e-6 (`TOLERANCE`; the same library on
+//! and termination / truncation flags within a relative error of 1e-6
+//! (`TOLERANCE`; the same library on
 //! the same machine gives bit-identical numbers, and the test prints the
 //! largest error per quantity). The reset distribution must agree with the
 //! Python one and with its closed form over 10,000 resets.
