@@ -333,7 +333,12 @@ def test_interrupted_sweep_resumes_from_the_checkpoint(tmp_path):
 
     out = tmp_path / "out"
     spec_path = tmp_path / "spec.toml"
-    spec_path.write_text(f'out = "{out}"\nenvs = ["deep-sea-treasure-v0"]\nseeds = [0]\nsteps = 20480\n')
+    # 300 epochs per update make each update ≈ 0.3–1 s, so the run (40
+    # updates) is still training when the Ctrl-C, passed on through Ray's
+    # cancellation, reaches it (with the default 10 epochs it finished first
+    # on a fast machine: the whole run takes under a second).
+    spec_path.write_text(
+        f'out = "{out}"\nenvs = ["deep-sea-treasure-v0"]\nseeds = [0]\nsteps = 20480\n[set]\nepochs = 300\n')
     run_dir = out / "deep-sea-treasure-v0__paper" / "seed0"
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join(
