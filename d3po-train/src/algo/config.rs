@@ -125,6 +125,11 @@ pub struct Config {
     /// (CleanRL's `anneal_lr`; not in App. J, off in both presets).
     #[serde(default)]
     pub lr_anneal: bool,
+    /// Stop an update's epochs early once the mean approximate KL of an
+    /// epoch's minibatches exceeds this (CleanRL's `target_kl`; not in App.
+    /// J). `None` runs every epoch.
+    #[serde(default)]
+    pub target_kl: Option<f64>,
     /// Continuous actions: clip (default, as the paper's code) or tanh-squash.
     #[serde(default = "default_squash")]
     pub action_squash: ActionSquash,
@@ -210,6 +215,7 @@ impl Config {
                 adv_scope: NormScope::Objective,
                 action_squash: ActionSquash::Clip,
                 lr_anneal: false,
+                target_kl: None,
                 pref_concentration: 1.0,
                 eval_every: 0,
                 eval_prefs: 32,
@@ -307,6 +313,12 @@ impl Config {
             );
         }
         ensure!(self.log_std_init.is_finite(), "log_std_init must be finite");
+        if let Some(kl) = self.target_kl {
+            ensure!(
+                kl.is_finite() && kl > 0.0,
+                "target_kl must be positive and finite (or null for no early stop), got {kl}"
+            );
+        }
         if self.hidden.is_empty() || self.hidden.len() > d3po_infer::limits::MAX_HIDDEN_LAYERS {
             bail!(
                 "hidden must list 1..={} layer widths, got {:?}",

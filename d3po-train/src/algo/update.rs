@@ -30,6 +30,8 @@ pub struct UpdateStats {
     pub gradient_conflict: f64,
     /// Mean σ of the Gaussian head; 0 for a categorical head.
     pub mean_std: f64,
+    /// Epochs run: `epochs`, or fewer when `target_kl` stopped the update.
+    pub epochs: usize,
     /// Per objective, 1 − Var(G − V) / Var(G) of the rollout's values
     /// against its GAE returns, before the update (CleanRL's
     /// `explained_variance`); null where Var(G) = 0.
@@ -201,6 +203,7 @@ impl Learner {
         let mut mean = MeanStats::default();
         for epoch in 0..cfg.epochs {
             order.shuffle(rng);
+            let mut epoch_kl = MeanStats::default();
             for (m, idx) in order.chunks(mb).enumerate() {
                 s.mb.gather(roll, idx);
                 if epoch == 0 && m == 0 {
@@ -208,11 +211,23 @@ impl Learner {
                 }
                 let (value_loss, critic_grad_norm) = self.critic_step(&mut s, cfg);
                 let actor = self.actor_step(&mut s, cfg, rng);
-                mean.add(MinibatchStats {
+                let figures = MinibatchStats {
                     value_loss,
                     critic_grad_norm,
                     ..actor
-                });
+                };
+                mean.add(figures);
+                epoch_kl.add(figures);
+            }
+            stats.epochs = epoch + 1;
+            // KL early stop (CleanRL's target_kl): once this epoch moved the
+            // policy this far from the rollout's, the next would leave the
+            // trust region the clip only approximates.
+            if cfg
+                .target_kl
+                .is_some_and(|target| epoch_kl.mean().approx_kl > target)
+            {
+                break;
             }
         }
         stats.minibatch_mean = mean.mean();
@@ -723,6 +738,79 @@ mod tests {
         assert!((ev[0].unwrap() - 0.85).abs() < 1e-12, "{ev:?}");
         assert_eq!(ev[1], Some(1.0));
         assert_eq!(ev[2], None);
+    }
+
+    /// A rollout of random inputs, actions sampled from `actor`, random
+    /// rewards and values: enough for `update` to move the policy.
+    fn random_rollout(
+        actor: &Actor,
+        steps: usize,
+        envs: usize,
+        d: usize,
+        rng: &mut ChaCha8Rng,
+    ) -> Rollout {
+        let width = actor.mlp.input_dim();
+        let mut roll = Rollout::new(steps, envs, d, width, actor.action_width());
+        for k in 0..roll.len() {
+            let mut w: Vec<f32> = (0..d).map(|_| rng.random::<f32>() + 0.05).collect();
+            let sum: f32 = w.iter().sum();
+            w.iter_mut().for_each(|x| *x /= sum);
+            let x = roll.inputs.row_mut(k);
+            for v in x[..width - d].iter_mut() {
+                *v = rng.random::<f32>() * 2.0 - 1.0;
+            }
+            x[width - d..].copy_from_slice(&w);
+            roll.omega.row_mut(k).copy_from_slice(&w);
+            for r in roll.rewards.row_mut(k) {
+                *r = rng.random::<f32>() * 2.0 - 1.0;
+            }
+            roll.episode_end[k] = rng.random::<f32>() < 0.05;
+        }
+        let mut cache = MlpCache::default();
+        let out = actor
+            .mlp
+            .forward(roll.inputs.as_slice(), roll.len(), &mut cache)
+            .to_vec();
+        let mut logp = vec![0.0; roll.len()];
+        let mut actions = vec![0.0; roll.len() * actor.action_width()];
+        actor.sample(&out, rng, &mut actions, &mut logp);
+        roll.actions = Rows::from_flat(actions, actor.action_width());
+        roll.logp = Rows::from_flat(logp, 1);
+        roll
+    }
+
+    /// `target_kl` stops the epochs after the first whose mean approximate
+    /// KL exceeds it; without one (or one never reached) every epoch runs and
+    /// the result is the same bit for bit.
+    #[test]
+    fn target_kl_stops_the_epochs_early() {
+        let run = |target_kl: Option<f64>| {
+            let mut rng = ChaCha8Rng::seed_from_u64(21);
+            let d = 2;
+            let actor = Actor::new(3 + d, &[8], Head::Gaussian { dim: 2 }, 0.0, &mut rng).unwrap();
+            let critic = Critic::new(3 + d, &[8], d, &mut rng).unwrap();
+            let mut learner = Learner::new(actor, critic, 3e-3);
+            let mut roll = random_rollout(&learner.actor, 64, 2, d, &mut rng);
+            let mut cfg = Config::preset(Preset::Paper);
+            (cfg.num_envs, cfg.rollout_steps) = (2, 64);
+            (cfg.minibatches, cfg.epochs, cfg.target_kl) = (4, 10, target_kl);
+            let stats = learner.update(&mut roll, &cfg, &mut rng);
+            (stats, learner.actor.mlp.params().to_vec())
+        };
+        let (all, params_all) = run(None);
+        assert_eq!(all.epochs, 10);
+        assert!(all.minibatch_mean.approx_kl > 0.0);
+        let (never, params_never) = run(Some(1e9));
+        assert_eq!(never.epochs, 10);
+        assert_eq!(
+            params_never, params_all,
+            "an unreached target changes nothing"
+        );
+        // Below the first epoch's KL (> 0: its minibatches after the first
+        // are measured after a step): one epoch only.
+        let (one, params_one) = run(Some(1e-12));
+        assert_eq!(one.epochs, 1);
+        assert_ne!(params_one, params_all);
     }
 
     #[test]
