@@ -23,10 +23,11 @@ if ((${#need[@]})); then
     { apt-get update -qq && apt-get install -y -qq --no-install-recommends "${need[@]}"; }
 fi
 
-# -- host: the same cases.rs with std (same profile as `cargo test`, whose
-# dependencies .ci/run has already built)
+# -- host: the same cases.rs with std, an example of d3po-infer (its own
+# dependencies only: the root package's pulled in d3po-train, ≈ 20 min to
+# build for this step; same profile as `cargo test`)
 cd "$root"
-cargo run --quiet --profile test --example embedded_fixture > "$out/expected.txt"
+cargo run --quiet --profile test -p d3po-infer --example embedded_fixture > "$out/expected.txt"
 
 # -- firmware: rustup's cargo would look for rust-src in its own toolchain, so
 # Debian's cargo and rustc; core is built once per target and kept in $out.

@@ -1,5 +1,5 @@
 //! What the firmware computes, shared word for word with the host
-//! (`examples/embedded_fixture.rs` includes this file), so that the two print
+//! (`d3po-infer/examples/embedded_fixture.rs` includes this file), so that the two print
 //! the same lines when their arithmetic agrees bit for bit.
 //!
 //! Result lines start with `=` and carry every float as its IEEE bits in hex;
