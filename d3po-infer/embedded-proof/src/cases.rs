@@ -1,14 +1,21 @@
 //! What the firmware computes, shared word for word with the host
-//! (`d3po-infer/examples/embedded_fixture.rs` includes this file), so that the two print
-//! the same lines when their arithmetic agrees bit for bit.
+//! (`d3po-infer/examples/embedded_fixture.rs` includes this file), so that the
+//! two print the same lines when their arithmetic agrees bit for bit.
 //!
 //! Result lines start with `=` and carry every float as its IEEE bits in hex;
 //! costs go through [`Probe`] (nothing on the host, instructions and painted
 //! stack on the board). Inputs: obs[i] = (i − 3) / 4, ω[k] = k + 1 (so the
 //! normalisation divides), noise from an integer hash (exact in f32).
+//!
+//! A call that fails where it should succeed, or succeeds where it should
+//! fail, prints `unexpected` in its line: host and board agreeing on such a
+//! line proves nothing, so run.sh fails on it (a stale checksum once made
+//! both sides print one error line per model, and 22 of the 31 lines passed
+//! as bit-identical).
 
 use core::fmt::{self, Write};
 use core::hint::black_box;
+use d3po_infer::format::ActionSpace;
 use d3po_infer::limits::{MAX_ACTION_DIM, MAX_INPUT_DIM, MAX_PREF_DIM};
 use d3po_infer::{Error, Policy, Preference, Scratch, include_model};
 
@@ -37,7 +44,7 @@ pub fn run(out: &mut impl Write, probe: &mut impl Probe) -> fmt::Result {
     ] {
         match model(out, probe, name, bytes) {
             Ok(r) => r?,
-            Err(e) => writeln!(out, "= {name} unexpected error: {e}")?,
+            Err(e) => writeln!(out, "= {name} from_bytes unexpected error: {e}")?,
         }
     }
     corrupted(out)
@@ -56,7 +63,7 @@ pub fn footprint(out: &mut impl Write) -> fmt::Result {
         let pref = Preference::for_dim(&omega, policy.pref_dim())?;
         policy.act_with(&mut Scratch::new(), &obs, &pref, &mut action)
     });
-    result(out, "building9d", "act_with", r, &action)
+    expect_ok(out, "building9d", "act_with", r, &action)
 }
 
 /// The calls of one model; `Err` is a library error where none was expected.
@@ -104,38 +111,42 @@ fn model(
         });
         let pref = match pref {
             Ok(p) => p,
-            Err(e) => return writeln!(out, "= {name} preference error: {e}"),
+            Err(e) => return writeln!(out, "= {name} preference unexpected error: {e}"),
         };
         floats(out, name, "preference", pref.as_slice())?;
 
         let r = probe.measure(name, "act_with", || {
             policy.act_with(&mut scratch, black_box(obs), &pref, black_box(&mut *action))
         });
-        result(out, name, "act_with", r, action)?;
+        expect_ok(out, name, "act_with", r, action)?;
         let r = probe.measure(name, "act", || {
             policy.act(black_box(obs), black_box(omega), black_box(&mut *action))
         });
-        result(out, name, "act", r, action)?;
+        expect_ok(out, name, "act", r, action)?;
         let r = probe.measure(name, "sample", || {
             policy.sample(obs, omega, black_box(noise), black_box(&mut *action))
         });
-        result(out, name, "sample", r, action)?;
+        expect_ok(out, name, "sample", r, action)?;
+        // Only a discrete model has an action index; the others refuse.
+        let discrete = matches!(policy.layout().action(), ActionSpace::Discrete { .. });
         match probe.measure(name, "act_discrete", || policy.act_discrete(obs, omega)) {
-            Ok(i) => writeln!(out, "= {name} act_discrete {i}")?,
+            Ok(i) if discrete => writeln!(out, "= {name} act_discrete {i}")?,
+            Ok(i) => writeln!(out, "= {name} act_discrete {i} unexpected success")?,
+            Err(e) if discrete => writeln!(out, "= {name} act_discrete unexpected error: {e}")?,
             Err(e) => writeln!(out, "= {name} act_discrete error: {e}")?,
         }
         // Error paths of evaluation: wrong lengths, a non-finite observation.
         let r = policy.act(&obs[..obs_dim - 1], omega, action);
-        result(out, name, "act short obs", r, action)?;
+        expect_err(out, name, "act short obs", r)?;
         obs[0] = f32::NAN;
         let r = policy.act(obs, omega, action);
-        result(out, name, "act NaN obs", r, action)?;
+        expect_err(out, name, "act NaN obs", r)?;
         let r = policy.act(obs, &omega[1..], action);
-        result(out, name, "act short pref", r, action)
+        expect_err(out, name, "act short pref", r)
     })();
     // A truncated file is refused with the sizes.
     let cut = Policy::from_bytes(&bytes[..bytes.len() - 4]).map(|_| ());
-    Ok(r.and_then(|()| result(out, name, "from_bytes truncated", cut, &[])))
+    Ok(r.and_then(|()| expect_err(out, name, "from_bytes truncated", cut)))
 }
 
 /// One flipped weight bit: the checksum catches it. The copy is 4-byte
@@ -143,16 +154,20 @@ fn model(
 fn corrupted(out: &mut impl Write) -> fmt::Result {
     let mut words = [0u32; 512];
     let Some(bytes) = bytemuck::cast_slice_mut::<u32, u8>(&mut words).get_mut(..TINY.len()) else {
-        return writeln!(out, "= tiny model does not fit the 2 KiB copy");
+        return writeln!(
+            out,
+            "= tiny from_bytes bit flipped unexpected error: the model does not fit the 2 KiB copy"
+        );
     };
     bytes.copy_from_slice(TINY);
     let at = bytes.len() - 40;
     bytes[at] ^= 0x10;
     let r = Policy::from_bytes(bytes).map(|_| ());
-    result(out, "tiny", "from_bytes bit flipped", r, &[])
+    expect_err(out, "tiny", "from_bytes bit flipped", r)
 }
 
-fn result(
+/// A call that must succeed: its values, or the error marked unexpected.
+fn expect_ok(
     out: &mut impl Write,
     name: &str,
     call: &str,
@@ -161,6 +176,14 @@ fn result(
 ) -> fmt::Result {
     match r {
         Ok(()) => floats(out, name, call, values),
+        Err(e) => writeln!(out, "= {name} {call} unexpected error: {e}"),
+    }
+}
+
+/// A call that must be refused: the error (its message is compared too).
+fn expect_err(out: &mut impl Write, name: &str, call: &str, r: Result<(), Error>) -> fmt::Result {
+    match r {
+        Ok(()) => writeln!(out, "= {name} {call} unexpected success"),
         Err(e) => writeln!(out, "= {name} {call} error: {e}"),
     }
 }
