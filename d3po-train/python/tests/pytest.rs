@@ -66,7 +66,10 @@ fn the_python_package_installs_with_pip_and_passes_its_pytest_suite() {
             .arg(repo.join("d3po-train/python/tests"))
             .env_remove("D3PO_CLI")
             // Outside the source tree: `import d3po` must find the installed
-            // package (with its extension), not d3po-train/python/d3po.
+            // package (with its extension), not d3po-train/python/d3po, which
+            // has no extension in a clone and a stale one wherever a
+            // `maturin develop` or an older checkout left one (a tracked .so
+            // did once; *.so is ignored now, but a local build still shadows).
             .current_dir(std::env::temp_dir()),
     );
     println!("{}", String::from_utf8_lossy(&out.stdout));
