@@ -268,17 +268,25 @@ set = {{ no_such_hyper_parameter = 1 }}
                        r"error: --set no_such_hyper_parameter=1: unknown hyper-parameter", md)
     assert len(tails) == 2, md
 
-    # The table: one row per cell and protocol, numbers from the eval reports.
+    # The table: one row per cell and report, numbers from the eval reports:
+    # the final model under both protocols, and best.d3po under the paper's
+    # (no untrained policy: these runs do not evaluate during training).
     rows = list(csv.DictReader((out / "results.csv").open()))
-    assert [(r["cell"], r["protocol"]) for r in rows] == [
-        (GOOD[0], "paper"), (GOOD[0], "authors"), (BROKEN, "paper"), (BROKEN, "authors"),
-        (GOOD[1], "paper"), (GOOD[1], "authors")]
+    assert [(r["cell"], r["report"]) for r in rows] == [
+        (GOOD[0], "paper"), (GOOD[0], "authors"), (GOOD[0], "best_paper"),
+        (BROKEN, "paper"), (BROKEN, "authors"),
+        (GOOD[1], "paper"), (GOOD[1], "authors"), (GOOD[1], "best_paper")]
+    for cell in GOOD:
+        for s in (0, 1):
+            report = json.loads((out / cell / f"seed{s}" / "eval_best_paper.json").read_text())
+            assert report["protocol"]["name"] == "paper", report["protocol"]
+            assert not (out / cell / f"seed{s}" / "eval_untrained_paper.json").exists()
     for row in rows:
         if row["cell"] == BROKEN:
             assert (row["seeds_finished"], row["seeds_failed"], row["hv_mean"]) == ("0", "2", "")
             continue
         assert (row["seeds_finished"], row["seeds_failed"], row["seeds"]) == ("2", "0", "0 1")
-        hv, eu = zip(*(metrics_of(out / row["cell"] / f"seed{s}", row["protocol"]) for s in (0, 1)))
+        hv, eu = zip(*(metrics_of(out / row["cell"] / f"seed{s}", row["report"]) for s in (0, 1)))
         for name, xs in (("hv", hv), ("eu", eu)):
             assert float(row[f"{name}_mean"]) == pytest.approx(statistics.mean(xs), rel=1e-12, abs=1e-12)
             assert float(row[f"{name}_std"]) == pytest.approx(statistics.stdev(xs), rel=1e-12, abs=1e-12)

@@ -78,5 +78,8 @@ def dry_run(runs, prefix: list[str]):
         print(f"{r.label}: {st.replace('foreign:', 'cannot run: ')}")
         if st in ("fresh", "resume"):
             print("  " + shlex.join(one_run.train_command(r, prefix, st == "resume")))
+            for name, model, protocol in one_run.EXTRA_REPORTS:
+                cmd = one_run.eval_command(r, prefix, protocol, one_run.eval_path(r, name), model)
+                print("  " + shlex.join(cmd) + f"   (if {model} exists)")
             for p in one_run.PROTOCOLS:
                 print("  " + shlex.join(one_run.eval_command(r, prefix, p, one_run.eval_path(r, p))))

@@ -1,8 +1,11 @@
-"""The sweep's table: one row per cell and protocol, from the runs' eval reports.
+"""The sweep's table: one row per cell and report, from the runs' eval reports.
 
 Every finished run of a cell counts (those of earlier sweeps included), read
-from its `eval_paper.json` / `eval_authors.json` (`metrics.hv.value`,
-`metrics.eu`). Written as `OUT/results.md` (for reading; failed runs listed
+from its `eval_paper.json` / `eval_authors.json` (the final model under each
+protocol) and, where the run has them, `eval_best_paper.json` (`best.d3po`,
+chosen on training-time evaluations: a labelled extra, never the result) and
+`eval_untrained_paper.json` (the untrained policy): HV (`metrics.hv.value`),
+EU, morl-baselines' sparsity and the number of front points. Written as `OUT/results.md` (for reading; failed runs listed
 with their log's tail) and `OUT/results.csv` (full precision, for tools).
 The front plot per cell is `d3po-train plot` over the cell's finished runs.
 """
@@ -16,12 +19,19 @@ import subprocess
 from pathlib import Path
 
 from . import stats
-from .run import PROTOCOLS, eval_path, state
+from .run import REPORTS, eval_path, state
 from .spec import Cell, Run, Spec
 
-METRICS = (("hv", "HV"), ("eu", "EU"))
+METRICS = (("hv", "HV"), ("eu", "EU"), ("sp", "SP"), ("points", "front points"))
+# What each report is, for the table's headings.
+REPORT_TITLES = {
+    "paper": "final model, protocol `paper`",
+    "authors": "final model, protocol `authors`",
+    "best_paper": "`best.d3po` (chosen on training-time evaluations, so optimistic), protocol `paper`",
+    "untrained_paper": "the untrained policy (`model_initial.d3po`), protocol `paper`",
+}
 CSV_COLUMNS = (
-    ["cell", "env", "preset", "variant", "grid", "protocol", "seeds_finished", "seeds_failed"]
+    ["cell", "env", "preset", "variant", "grid", "report", "seeds_finished", "seeds_failed"]
     + [f"{m}_{s}" for m, _ in METRICS for s in ("mean", "std", "ci95_low", "ci95_high")]
     + ["seeds"]
 )
@@ -29,11 +39,13 @@ CSV_COLUMNS = (
 
 def metric_values(report: dict) -> dict:
     m = report["metrics"]
-    return {"hv": float(m["hv"]["value"]), "eu": float(m["eu"])}
+    return {"hv": float(m["hv"]["value"]), "eu": float(m["eu"]),
+            "sp": float(m["sparsity_morl_baselines"]), "points": float(m["cardinality"])}
 
 
 def aggregate(spec: Spec, records: list[dict]) -> list[dict]:
-    """One row per cell × protocol, cells in the spec's order."""
+    """One row per cell × report, cells in the spec's order; an extra report
+    gets a row only where some finished run of the cell has it."""
     failed = {r["label"] for r in records if r["status"] == "failed"}
     by_cell: dict[str, list[Run]] = {}
     for r in spec.runs():
@@ -42,16 +54,19 @@ def aggregate(spec: Spec, records: list[dict]) -> list[dict]:
     for cell in spec.cells:
         runs = by_cell[cell.name]
         finished = [r for r in runs if r.label not in failed and state(r) == "finished"]
-        for protocol in PROTOCOLS:
+        for report in REPORTS:
+            having = [r for r in finished if eval_path(r, report).is_file()]
+            if report not in ("paper", "authors") and not having:
+                continue
             values = {m: [] for m, _ in METRICS}
-            for r in finished:
-                got = metric_values(json.loads(eval_path(r, protocol).read_text()))
+            for r in having:
+                got = metric_values(json.loads(eval_path(r, report).read_text()))
                 for m in values:
                     values[m].append(got[m])
             row = {
                 "cell": cell,
-                "protocol": protocol,
-                "seeds": [r.seed for r in finished],
+                "report": report,
+                "seeds": [r.seed for r in having],
                 "seeds_failed": sum(r.label in failed for r in runs),
             }
             for m, xs in values.items():
@@ -98,7 +113,7 @@ def to_csv(rows: list[dict]) -> str:
     w.writerow(CSV_COLUMNS)
     for row in rows:
         c: Cell = row["cell"]
-        line = [c.name, c.env, c.preset, c.variant, json.dumps(dict(c.grid)), row["protocol"],
+        line = [c.name, c.env, c.preset, c.variant, json.dumps(dict(c.grid)), row["report"],
                 len(row["seeds"]), row["seeds_failed"]]
         for m, _ in METRICS:
             s = row[m]
@@ -116,24 +131,29 @@ def to_markdown(spec: Spec, rows: list[dict], failures: list[dict]) -> str:
         "Per cell (env × preset × grid point × variant) over its finished seeds: mean ± sample "
         f"std (ddof = 1) and the 95 % percentile bootstrap interval of the mean "
         f"({stats.BOOTSTRAP_RESAMPLES} resamples, seed {stats.BOOTSTRAP_SEED}) of the final "
-        "model's HV and EU. Full precision in results.csv; front plots in each cell's directory.",
+        "model's HV and EU; SP (morl-baselines' sparsity) and front points as mean ± std. "
+        "Full precision in results.csv; front plots and learning curves in each cell's directory.",
     ]
-    for protocol in PROTOCOLS:
-        out += ["", f"## Protocol `{protocol}`", "",
-                "| cell | seeds ok / failed | HV mean ± std | HV 95 % CI | EU mean ± std | EU 95 % CI |",
-                "| --- | --- | --- | --- | --- | --- |"]
-        for row in rows:
-            if row["protocol"] != protocol:
-                continue
+    for report in REPORTS:
+        mine = [row for row in rows if row["report"] == report]
+        if not mine:
+            continue
+        out += ["", f"## {REPORT_TITLES[report][0].upper()}{REPORT_TITLES[report][1:]}", "",
+                "| cell | seeds ok / failed | HV mean ± std | HV 95 % CI | EU mean ± std | EU 95 % CI "
+                "| SP | front points |",
+                "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+        for row in mine:
             cells = [f"`{row['cell'].name}`", f"{len(row['seeds'])} / {row['seeds_failed']}"]
             for m, _ in METRICS:
                 s = row[m]
+                with_ci = m in ("hv", "eu")
                 if s["mean"] is None:
-                    cells += ["—", "—"]
+                    cells += ["—", "—"] if with_ci else ["—"]
                     continue
                 std = f" ± {_short(s['std'])}" if s["std"] is not None else ""
-                ci = f"[{_short(s['ci95'][0])}, {_short(s['ci95'][1])}]" if s["ci95"] else "—"
-                cells += [f"{_short(s['mean'])}{std}", ci]
+                cells.append(f"{_short(s['mean'])}{std}")
+                if with_ci:
+                    cells.append(f"[{_short(s['ci95'][0])}, {_short(s['ci95'][1])}]" if s["ci95"] else "—")
             out.append("| " + " | ".join(cells) + " |")
     if failures:
         out += ["", f"## Failed ({len(failures)})"]

@@ -29,6 +29,14 @@ from pathlib import Path
 from .spec import Run
 
 PROTOCOLS = ("paper", "authors")
+# Reports beside the final model's: (name, model file in the run directory,
+# protocol). `best.d3po` is the model of the best training-time evaluation,
+# so chosen on evaluations (a separate, labelled column, never the result);
+# `model_initial.d3po` (written when `eval_every` > 0) is the untrained
+# policy, the baseline a run must beat. Run before the two final-model
+# evaluations, so a finished run has them too.
+EXTRA_REPORTS = (("best_paper", "best.d3po", "paper"), ("untrained_paper", "model_initial.d3po", "paper"))
+REPORTS = PROTOCOLS + tuple(name for name, _, _ in EXTRA_REPORTS)
 RECORD = "sweep_run.json"
 LOG_TAIL_LINES = 30
 # How long a cancelled step may take to commit and exit before it is killed.
@@ -61,8 +69,9 @@ def identity(run: Run) -> dict:
     }
 
 
-def eval_path(run: Run, protocol: str) -> Path:
-    return run.dir / f"eval_{protocol}.json"
+def eval_path(run: Run, report: str) -> Path:
+    """`eval_<report>.json`: a protocol's report of the final model, or an extra report."""
+    return run.dir / f"eval_{report}.json"
 
 
 def log_path(run: Run) -> Path:
@@ -109,10 +118,10 @@ def train_command(run: Run, prefix: list[str], resume: bool) -> list[str]:
     )
 
 
-def eval_command(run: Run, prefix: list[str], protocol: str, out: Path) -> list[str]:
+def eval_command(run: Run, prefix: list[str], protocol: str, out: Path, model: str = "model.d3po") -> list[str]:
     return (
         prefix
-        + ["eval", "--model", str(run.dir / "model.d3po"), "--env", run.cell.env]
+        + ["eval", "--model", str(run.dir / model), "--env", run.cell.env]
         + run.cell.option_args()
         + ["--protocol", protocol, "--seed", str(run.seed), "--out", str(out)]
     )
@@ -137,14 +146,23 @@ def execute(run: Run, prefix: list[str] | None = None) -> dict:
             shutil.rmtree(run.dir, ignore_errors=True)
             run.dir.mkdir(parents=True)
             _write_atomic(run.dir / RECORD, json.dumps(identity(run), indent=1))
-        steps = [("train", train_command(run, prefix, resume), None)]
+        # (name, command, (temporary, final) report, a model file the step needs).
+        steps = [("train", train_command(run, prefix, resume), None, None)]
+        for name, model, protocol in EXTRA_REPORTS:
+            tmp = run.dir / f"eval_{name}.json.tmp"
+            steps.append((f"eval {name}", eval_command(run, prefix, protocol, tmp, model),
+                          (tmp, eval_path(run, name)), model))
         for p in PROTOCOLS:
             tmp = run.dir / f"eval_{p}.json.tmp"
-            steps.append((f"eval {p}", eval_command(run, prefix, p, tmp), (tmp, eval_path(run, p))))
+            steps.append((f"eval {p}", eval_command(run, prefix, p, tmp), (tmp, eval_path(run, p)), None))
         with open(log, "a") as f:
             attempt_start = f.tell()
             f.write(f"=== {time.strftime('%Y-%m-%d %H:%M:%S')} {'resume' if resume else 'start'} {run.label}\n")
-        for name, cmd, rename in steps:
+        for name, cmd, rename, needs in steps:
+            # Decided when the step runs, after training: model_initial.d3po
+            # exists only if the run evaluated during training.
+            if needs and not (run.dir / needs).is_file():
+                continue
             with open(log, "a") as f:
                 f.write(f"$ {shlex.join(cmd)}\n")
                 f.flush()
