@@ -167,6 +167,16 @@ impl Config {
     ///   would act as a per-step bonus); it keeps the value of a state from
     ///   depending on the unobserved time left. Each of these has its own
     ///   ablation row in `docs/RESULTS.md`.
+    /// * `paper`, the five MuJoCo envs of the paper's continuous table
+    ///   (Hopper-2d/3d, Ant-2d/3d, Humanoid-2d): 2048 steps per env (4 ×
+    ///   2048 in 32 minibatches of 256, as for building-9d) and rewards
+    ///   centred and scaled per objective by the running mean and std of the
+    ///   step reward (the authors' code). App. J's literal batch (minibatches
+    ///   of 16, 320 Adam steps per 512 samples) leaves PPO's trust region on
+    ///   every one of them (approx KL 0.5–1, σ → 0.03) and the front
+    ///   collapses to one behaviour; with minibatches of 256 the KL stays
+    ///   near 0.01. Each setting has its own ablation row in
+    ///   `docs/RESULTS.md` ("MuJoCo").
     pub fn for_env(p: Preset, env_id: &str) -> Self {
         let mut c = Config::preset(p);
         let id = env_id.strip_prefix("gym:").unwrap_or(env_id);
@@ -180,6 +190,10 @@ impl Config {
             c.reward_norm = RewardNorm::Reward;
             c.reward_scope = NormScope::Shared;
             c.adv_scope = NormScope::Shared;
+        }
+        if p == Preset::Paper && PAPER_MUJOCO.contains(&id) {
+            c.rollout_steps = 2048;
+            c.reward_norm = RewardNorm::Reward;
         }
         c
     }
@@ -376,6 +390,17 @@ impl Config {
     }
 }
 
+/// The MuJoCo envs of the paper's continuous table, whose `paper` defaults
+/// [`Config::for_env`] sets by measurement (mo-swimmer-v5, outside the
+/// table, keeps App. J's values).
+pub const PAPER_MUJOCO: [&str; 5] = [
+    "mo-hopper-2obj-v5",
+    "mo-hopper-v5",
+    "mo-ant-2obj-v5",
+    "mo-ant-v5",
+    "mo-humanoid-v5",
+];
+
 /// Bounds on the sizes a user sets. Far above any run in the paper or the
 /// presets (4 envs, 2048 steps per env, 32 minibatches, 10 epochs, 100
 /// preferences), and low enough that a typo is an error, not an allocation
@@ -467,6 +492,29 @@ mod tests {
             Config::for_env(Preset::Paper, "mo-hopper-2obj-v5").log_std_init,
             0.0
         );
+        // The paper's MuJoCo envs (native or through the bridge): App. J but
+        // for the batch of 4 × 2048 in minibatches of 256 and the per-step
+        // reward normalisation; paper-literal is App. J.
+        for id in PAPER_MUJOCO
+            .iter()
+            .flat_map(|id| [id.to_string(), format!("gym:{id}")])
+        {
+            let m = Config::for_env(Preset::Paper, &id);
+            let literal = Config::for_env(Preset::PaperLiteral, &id);
+            assert_eq!((m.batch_size(), m.minibatch_size()), (8192, 256), "{id}");
+            assert_eq!(
+                Config {
+                    preset: Preset::PaperLiteral,
+                    rollout_steps: 128,
+                    reward_norm: RewardNorm::Return,
+                    ..m
+                },
+                literal,
+                "{id}"
+            );
+            assert_eq!((literal.batch_size(), literal.minibatch_size()), (512, 16));
+        }
+        assert_eq!(Config::for_env(Preset::Paper, "mo-swimmer-v5"), base);
     }
 
     /// Every size is bounded on both sides, and the error names the field
