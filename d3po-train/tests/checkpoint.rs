@@ -284,8 +284,9 @@ fn omega_and_counters_are_checked() {
 
 #[test]
 fn non_finite_numbers_are_refused() {
-    // 1e39 is beyond f32: it parses as +inf.
-    refused("actor param inf", "learner.actor.mlp", |v| {
+    // 1e39 is beyond f32: the parser refuses it (an f32 field is read as
+    // an f32, `float_roundtrip`), so no infinity reaches the checks below.
+    refused("actor param 1e39", "number out of range", |v| {
         array(v, "/learner/actor/mlp/params")[3] = json!(1e39);
     });
     refused("adam v negative", "learner.critic_opt.v", |v| {
@@ -419,4 +420,138 @@ fn random_mutations_never_panic() {
         accepted > 100 && refused > 1000,
         "accepted {accepted}, refused {refused}"
     );
+}
+
+/// Random finite f64 values of every kind the checkpoint holds: uniform in
+/// [0, 400) (HVs and returns of the small envs), near 1 (variances, Adam),
+/// random bit patterns (any magnitude, subnormals included) and exact zeros.
+fn random_f64(s: &mut ChaCha8Rng) -> f64 {
+    loop {
+        let x = match s.random_range(0..4) {
+            0 => s.random_range(0.0..400.0),
+            1 => 1.0 + s.random_range(-1e-3..1e-3),
+            2 => f64::from_bits(s.next_u64()),
+            _ => [0.0, -0.0, f64::MIN_POSITIVE / 3.0, f64::MAX][s.random_range(0..4)],
+        };
+        if x.is_finite() {
+            return x;
+        }
+    }
+}
+
+/// The text of one f64 as `serde_json` writes it reads back as the same bits
+/// (issue 27: without `float_roundtrip`, 21,854 of 200,000 values in
+/// [0, 400) came back one ULP low, e.g. 3150909.0353456642).
+#[test]
+fn an_f64_written_as_json_reads_back_bit_exact() {
+    let mut s = ChaCha8Rng::seed_from_u64(27);
+    let mut wrong = Vec::new();
+    for k in 0..400_000 {
+        let x = if k < 200_000 {
+            s.random_range(0.0..400.0)
+        } else {
+            random_f64(&mut s)
+        };
+        let text = serde_json::to_string(&x).unwrap();
+        let back: f64 = serde_json::from_str(&text).unwrap();
+        if back.to_bits() != x.to_bits() {
+            wrong.push((x, text, k));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "{} of 400,000 values ({} of the 200,000 uniform in [0, 400)) read back differently, e.g. {:?}",
+        wrong.len(),
+        wrong.iter().filter(|(_, _, k)| *k < 200_000).count(),
+        &wrong[..wrong.len().min(3)]
+    );
+    let known = 3150909.0353456642f64;
+    let back: f64 = serde_json::from_str(&serde_json::to_string(&known).unwrap()).unwrap();
+    assert_eq!(
+        back.to_bits(),
+        known.to_bits(),
+        "{known} read back as {back}"
+    );
+}
+
+/// Every float a checkpoint stores (f64 and f32 alike: the config, the
+/// networks, Adam's moments, both normalisers, ω, the best value) is
+/// replaced by a random value of its type; the checkpoint is read, written,
+/// read and written again, and the two texts must be identical. `serde_json`
+/// writes the shortest text that names a float, so equal texts mean equal
+/// bits.
+#[test]
+fn every_float_the_checkpoint_stores_reads_back_bit_exact() {
+    /// JSON pointers of every float.
+    fn floats(v: &Value, at: String, out: &mut Vec<String>) {
+        match v {
+            Value::Number(n) if n.is_f64() => out.push(at),
+            Value::Array(items) => {
+                for (i, x) in items.iter().enumerate() {
+                    floats(x, format!("{at}/{i}"), out)
+                }
+            }
+            Value::Object(map) => {
+                for (k, x) in map {
+                    floats(x, format!("{at}/{k}"), out)
+                }
+            }
+            _ => {}
+        }
+    }
+    let read_write = |text: &[u8]| -> Vec<u8> {
+        serde_json::to_vec(&Checkpoint::from_json(text).unwrap()).unwrap()
+    };
+    let mut s = ChaCha8Rng::seed_from_u64(2027);
+    let mut with_best_gaussian = valid_gaussian_checkpoint();
+    with_best_gaussian["best"] = valid_checkpoint_with_best()["best"].clone();
+    let mut count = 0;
+    for base in [valid_checkpoint_with_best(), with_best_gaussian] {
+        let mut at = Vec::new();
+        floats(&base, String::new(), &mut at);
+        // Which are f32: 0.1000000001 comes back as 0.1.
+        let mut probe = base.clone();
+        at.iter()
+            .for_each(|p| *probe.pointer_mut(p).unwrap() = json!(0.1000000001));
+        let probe: Value =
+            serde_json::from_slice(&read_write(&serde_json::to_vec(&probe).unwrap())).unwrap();
+        let is_f32: Vec<bool> = at
+            .iter()
+            .map(|p| probe.pointer(p) != Some(&json!(0.1000000001)))
+            .collect();
+        assert!(is_f32.iter().any(|&b| b) && is_f32.iter().any(|&b| !b));
+        for _ in 0..20 {
+            let mut v = base.clone();
+            for (p, &f32_field) in at.iter().zip(&is_f32) {
+                let x = loop {
+                    let x = random_f64(&mut s);
+                    if !f32_field || (x as f32).is_finite() {
+                        break x;
+                    }
+                };
+                *v.pointer_mut(p).unwrap() = json!(x);
+                count += 1;
+            }
+            // `v`'s numbers are exact f64s: the first text is exactly them.
+            let text = read_write(&serde_json::to_vec(&v).unwrap());
+            let again = read_write(&text);
+            if text != again {
+                let at = text
+                    .iter()
+                    .zip(&again)
+                    .position(|(a, b)| a != b)
+                    .unwrap_or(0);
+                let around = |t: &[u8]| {
+                    let end = (at + 40).min(t.len());
+                    String::from_utf8_lossy(&t[at.saturating_sub(60)..end]).into_owned()
+                };
+                panic!(
+                    "a float changed on the way through checkpoint.json:\n  written {}\n  re-read {}",
+                    around(&text),
+                    around(&again)
+                );
+            }
+        }
+    }
+    assert!(count > 20_000, "only {count} floats randomised");
 }

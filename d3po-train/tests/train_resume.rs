@@ -18,6 +18,9 @@
 //!
 //! Tiny settings (2 envs × 32 steps, 8-wide networks, an evaluation and a
 //! checkpoint every update, 2 preferences) keep it to a few seconds.
+//!
+//! And the fault the loop found (issue 27): a run resumed between tied
+//! evaluations keeps the first of them as its best, as an uninterrupted run.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -267,14 +270,6 @@ fn wait_bounded(child: &mut Child, what: &str) -> std::process::ExitStatus {
 }
 
 #[test]
-// Disabled at the end of a session, to be fixed first in the next: since
-// d3po-infer's first-layer fix (6322722) this test's 8-wide policy no longer
-// ignores its observations, DST evaluations tie at the same HV, and on this
-// machine the loop fails in 4 of 4 runs with "best not at the first update
-// reaching it" (checkpoint best at a later update with an equal HV): a real
-// fault in resume's best tracking that the blind policy had hidden. Run it
-// with `cargo test -p d3po-train --test train_resume -- --ignored`.
-#[ignore = "exposes a best-tracking fault on resume with tied HVs; see the comment above"]
 fn sigkill_at_random_moments_never_damages_the_run_directory() {
     let out: PathBuf = std::env::temp_dir().join(format!("d3po-kill-loop-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
@@ -363,4 +358,79 @@ fn sigkill_at_random_moments_never_damages_the_run_directory() {
     );
     let _ = std::fs::remove_dir_all(&out);
     let _ = std::fs::remove_file(&stderr_log);
+}
+
+/// Issue 27: the kill loop's "best not at the first update reaching it".
+/// With lr 1e-30 the policy never changes, so every evaluation of this
+/// deterministic env ties; an uninterrupted run keeps update 1 as the best.
+/// A run stopped after update 1 and resumed must keep it too: the HV read
+/// back from `checkpoint.json` is the one written, so the tie is no better.
+#[test]
+fn a_resumed_run_keeps_the_first_of_tied_evaluations_as_best() {
+    let dir = |name: &str| {
+        let d = std::env::temp_dir().join(format!("d3po-tie-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    };
+    let train = |out: &Path, steps: u64, resume: bool| {
+        let mut cmd = bin();
+        cmd.args([
+            "train",
+            "--env",
+            "mo-mountaincar-v0",
+            "--steps",
+            &steps.to_string(),
+            "--quiet",
+        ]);
+        if resume {
+            cmd.arg("--resume").arg(out);
+        } else {
+            cmd.args(["--seed", "23", "--out"]).arg(out);
+            for s in [
+                "num_envs=2",
+                "rollout_steps=32",
+                "minibatches=2",
+                "epochs=1",
+            ]
+            .into_iter()
+            .chain([
+                "eval_every=64",
+                "eval_prefs=4",
+                "hidden=[8]",
+                "lr=1e-30",
+                "norm_obs=false",
+            ]) {
+                cmd.args(["--set", s]);
+            }
+        }
+        let run = cmd.output().unwrap();
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    };
+    let best = |out: &Path| {
+        let ckpt: Value =
+            serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
+        let b = &ckpt["best"];
+        (b["update"].as_u64().unwrap(), b["value"].as_f64().unwrap())
+    };
+    let (whole, split) = (dir("whole"), dir("split"));
+    train(&whole, 192, false);
+    train(&split, 64, false);
+    train(&split, 192, true);
+    let (w, s) = (best(&whole), best(&split));
+    assert_eq!(w.0, 1, "the uninterrupted run's best: {w:?}");
+    assert_eq!(
+        s, w,
+        "resumed run's best (update, HV) vs the uninterrupted run's"
+    );
+    assert_eq!(
+        std::fs::read(split.join("best.d3po")).unwrap(),
+        std::fs::read(whole.join("best.d3po")).unwrap()
+    );
+    for d in [whole, split] {
+        let _ = std::fs::remove_dir_all(d);
+    }
 }
