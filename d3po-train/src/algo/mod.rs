@@ -13,6 +13,7 @@
 //! * [`export`] — the actor as a d3po-infer model file.
 //! * [`trainer`] — rollouts, updates, evaluation, export: a whole run.
 //! * [`checkpoint`] — the saved state of a run, and its validation on resume.
+//! * [`run`] — the run loop: evaluation schedule, best model, commit order.
 //!
 //! # Deviations from the paper
 //!
@@ -42,6 +43,7 @@ pub mod export;
 pub mod gae;
 pub mod normalize;
 pub mod rows;
+pub mod run;
 pub mod scalarize;
 pub mod trainer;
 pub mod update;

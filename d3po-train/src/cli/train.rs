@@ -31,8 +31,9 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::algo::checkpoint::{BEST_METRIC, BestEval, Checkpoint, MAX_STEPS};
-use crate::algo::trainer::{RunSpec, Trainer};
+use crate::algo::checkpoint::{BestEval, Checkpoint, MAX_STEPS};
+use crate::algo::run::{End, Evaluation, PolicyEvaluator, RunLoop, RunOutput};
+use crate::algo::trainer::{LogLine, RunSpec, Trainer};
 use crate::algo::{Config, Preset};
 use crate::env::EnvOptions;
 use crate::eval::policy_eval::{EvalReport, Protocol};
@@ -221,7 +222,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         "--steps {} is above the limit of {MAX_STEPS}",
         args.steps
     );
-    let (mut trainer, out, env_options) = match &args.resume {
+    let (trainer, out, env_options) = match &args.resume {
         Some(dir) => {
             let ckpt = Checkpoint::read(&dir.join("checkpoint.json"))?;
             if ckpt.env_id != args.env {
@@ -316,9 +317,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         // A new run owns the directory: no best from an earlier run survives.
         restore_best(&best_path, None)?;
     }
-    let mut log = MetricsLog::open(&log_path, args.resume.is_none()).with_context(unwritable)?;
-    let mut next_eval = (trainer.steps / cfg.eval_every.max(1) + 1) * cfg.eval_every;
-    let mut last_print = Instant::now();
+    let log = MetricsLog::open(&log_path, args.resume.is_none()).with_context(unwritable)?;
     if !args.quiet {
         eprintln!(
             "training {} for {} steps (seed {}, {:?} preset, {:?}, batch {}), run dir {}",
@@ -331,143 +330,43 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             out.display()
         );
     }
-    // The state after the last good update: saved if an update fails (a
-    // worker crash, a NaN observation, a diverged loss), so the run can be
-    // resumed and a diverged state is never written. Saved at once too, so a
-    // run killed before its first evaluation can be resumed.
-    let mut last_good = trainer.checkpoint(&env_options);
-    if args.resume.is_none() {
-        save_checkpoint(&out, &last_good)?;
-    }
-    // What a failed update or evaluation (an env worker that died, hung or
-    // raised; a Python that went missing) reports: where the run stopped
-    // and how to continue from the last good state, saved first.
-    let stopped = |e: anyhow::Error, steps: u64, last_good: &Checkpoint| -> anyhow::Error {
-        if let Err(save) = save_checkpoint(&out, last_good) {
-            return e.context(format!(
-                "training stopped at step {steps}; saving the checkpoint failed too: {save:#}"
-            ));
-        }
-        e.context(format!(
-            "training stopped at step {steps}; {} holds the state after update {} (step {}): \
-             continue with --resume {}",
-            out.join("checkpoint.json").display(),
-            last_good.updates,
-            last_good.steps,
-            out.display()
-        ))
+    let output = RunDir {
+        out: out.clone(),
+        log,
+        quiet: args.quiet,
+        total_steps: args.steps,
+        last_print: Instant::now(),
     };
-    if cfg.eval_every > 0 && trainer.updates == 0 {
-        // The untrained policy, the baseline the run should beat.
-        let initial = trainer
-            .evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)
-            .map_err(|e| stopped(e.context("evaluating the untrained policy"), 0, &last_good))?;
-        write_atomic(
-            &out.join("eval_initial.json"),
-            serde_json::to_string_pretty(&initial)?.as_bytes(),
-        )?;
-        // Its model too, so it can be evaluated under any protocol later.
-        write_atomic(&out.join("model_initial.d3po"), &trainer.export()?)?;
-        if !args.quiet {
-            eprintln!(
-                "initial policy: HV {}, EU {}",
-                Num(initial.metrics.hv.value),
-                Num(initial.metrics.eu)
-            );
-        }
-    }
-    // The last update is always evaluated (the final report); its line in
-    // the log carries that evaluation like the periodic ones.
-    let mut final_report = None;
+    let mut run = RunLoop::new(
+        trainer,
+        args.steps,
+        protocol,
+        env_options,
+        PolicyEvaluator,
+        output,
+    );
     let interrupted = StopOnSignals::install()?;
-    while trainer.steps < args.steps {
-        if interrupted.stop_requested() {
-            // Every update so far is logged: commit the last one and stop.
-            save_checkpoint(&out, &last_good)?;
+    let stop = || interrupted.stop_requested();
+    let final_eval = match run.run(args.resume.is_none(), &stop)? {
+        End::Finished(eval) => eval,
+        End::Interrupted { updates, steps } => {
             eprintln!(
-                "interrupted at step {} (update {}): {} saved; continue with --resume {}",
-                last_good.steps,
-                last_good.updates,
+                "interrupted at step {steps} (update {updates}): {} saved; continue with --resume {}",
                 out.join("checkpoint.json").display(),
                 out.display()
             );
             return Err(Interrupted.into());
         }
-        let mut line = trainer
-            .iterate()
-            .map_err(|e| stopped(e, trainer.steps, &last_good))?;
-        let last = trainer.steps >= args.steps;
-        if last || (cfg.eval_every > 0 && trainer.steps >= next_eval) {
-            if !last {
-                next_eval += cfg.eval_every;
-            }
-            // A failed evaluation leaves this update uncommitted: the resumed
-            // run redoes it (deterministically) and evaluates again.
-            let report = trainer
-                .evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)
-                .map_err(|e| {
-                    let e = e.context(format!("evaluating after update {}", trainer.updates));
-                    stopped(e, trainer.steps, &last_good)
-                })?;
-            let hv = report.metrics.hv.value;
-            line.eval_hv = Some(hv);
-            line.eval_eu = Some(report.metrics.eu);
-            // Log line, then best.d3po, then the checkpoint that commits both
-            // (a kill in between is undone by the next resume).
-            log.append(&line)?;
-            if trainer.best.as_ref().is_none_or(|b| hv > b.value) {
-                let model = trainer.export()?;
-                write_atomic(&best_path, &model)?;
-                trainer.best = Some(BestEval {
-                    metric: BEST_METRIC.into(),
-                    protocol: protocol.clone(),
-                    prefs: cfg.eval_prefs,
-                    episodes: cfg.eval_episodes,
-                    value: hv,
-                    update: trainer.updates,
-                    steps: trainer.steps,
-                    model,
-                });
-            }
-            last_good = trainer.checkpoint(&env_options);
-            save_checkpoint(&out, &last_good)?;
-            if last {
-                final_report = Some(report);
-            }
-        } else {
-            log.append(&line)?;
-            last_good = trainer.checkpoint(&env_options);
-        }
-        if !args.quiet && (last_print.elapsed().as_secs_f64() >= 1.0 || trainer.steps >= args.steps)
-        {
-            last_print = Instant::now();
-            let ret = line
-                .episode_return
-                .as_ref()
-                .map_or("-".into(), |r| human::list(r, 3));
-            eprintln!(
-                "{:>6.1}% {:>10} steps {:>9.0} steps/s  return {ret}  kl {:.4} clip {:.2} cancel {:.2} conflict {:.2} std {:.3}{}",
-                100.0 * trainer.steps as f64 / args.steps as f64,
-                trainer.steps,
-                line.steps_per_second,
-                line.stats.minibatch_mean.approx_kl,
-                line.stats.minibatch_mean.clip_fraction,
-                line.stats.advantage_cancellation,
-                line.stats.gradient_conflict,
-                line.stats.mean_std,
-                line.eval_hv
-                    .map_or(String::new(), |hv| format!("  eval HV {:.4}", Num(hv))),
-            );
-        }
-    }
-    let model = trainer.export()?;
+    };
+    let model = run.trainer().export()?;
     write_atomic(&out.join("model.d3po"), &model)?;
     // A resumed run that had nothing left to do: its last update was
     // evaluated before; report that model again.
-    let report = match final_report {
-        Some(r) => r,
-        None => trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?,
+    let report = match final_eval {
+        Some(eval) => eval.report,
+        None => run.evaluate_now()?.report,
     };
+    let trainer = run.trainer();
     write_report(
         &out,
         &report,
@@ -497,6 +396,90 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         out.display()
     );
     Ok(())
+}
+
+/// The run directory as the run loop's output ([`RunOutput`]): the files of
+/// the module doc, and the progress lines on stderr.
+struct RunDir {
+    out: PathBuf,
+    log: MetricsLog,
+    quiet: bool,
+    total_steps: u64,
+    last_print: Instant,
+}
+
+impl RunOutput<EvalReport> for RunDir {
+    fn initial(&mut self, eval: &Evaluation<EvalReport>, model: &[u8]) -> anyhow::Result<()> {
+        write_atomic(
+            &self.out.join("eval_initial.json"),
+            serde_json::to_string_pretty(&eval.report)?.as_bytes(),
+        )?;
+        write_atomic(&self.out.join("model_initial.d3po"), model)?;
+        if !self.quiet {
+            eprintln!("initial policy: HV {}, EU {}", Num(eval.hv), Num(eval.eu));
+        }
+        Ok(())
+    }
+
+    fn append_log(&mut self, line: &LogLine) -> anyhow::Result<()> {
+        self.log.append(line)
+    }
+
+    fn write_best(&mut self, model: &[u8]) -> anyhow::Result<()> {
+        write_atomic(&self.out.join("best.d3po"), model)
+    }
+
+    fn save_checkpoint(&mut self, checkpoint: &Checkpoint) -> anyhow::Result<()> {
+        save_checkpoint(&self.out, checkpoint)
+    }
+
+    /// Where the run stopped and how to continue from the last good state.
+    fn stopped(
+        &mut self,
+        e: anyhow::Error,
+        steps: u64,
+        last_good: &Checkpoint,
+        saved: anyhow::Result<()>,
+    ) -> anyhow::Error {
+        if let Err(save) = saved {
+            return e.context(format!(
+                "training stopped at step {steps}; saving the checkpoint failed too: {save:#}"
+            ));
+        }
+        e.context(format!(
+            "training stopped at step {steps}; {} holds the state after update {} (step {}): \
+             continue with --resume {}",
+            self.out.join("checkpoint.json").display(),
+            last_good.updates,
+            last_good.steps,
+            self.out.display()
+        ))
+    }
+
+    fn progress(&mut self, line: &LogLine, trainer: &Trainer) {
+        let done = trainer.steps >= self.total_steps;
+        if self.quiet || (self.last_print.elapsed().as_secs_f64() < 1.0 && !done) {
+            return;
+        }
+        self.last_print = Instant::now();
+        let ret = line
+            .episode_return
+            .as_ref()
+            .map_or("-".into(), |r| human::list(r, 3));
+        eprintln!(
+            "{:>6.1}% {:>10} steps {:>9.0} steps/s  return {ret}  kl {:.4} clip {:.2} cancel {:.2} conflict {:.2} std {:.3}{}",
+            100.0 * trainer.steps as f64 / self.total_steps as f64,
+            trainer.steps,
+            line.steps_per_second,
+            line.stats.minibatch_mean.approx_kl,
+            line.stats.minibatch_mean.clip_fraction,
+            line.stats.advantage_cancellation,
+            line.stats.gradient_conflict,
+            line.stats.mean_std,
+            line.eval_hv
+                .map_or(String::new(), |hv| format!("  eval HV {:.4}", Num(hv))),
+        );
+    }
 }
 
 /// Makes `path` (best.d3po) hold `best`'s model, or not exist without one;
