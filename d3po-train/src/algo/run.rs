@@ -10,7 +10,8 @@
 //!   (after a resume: the first multiple above the checkpoint's steps). The
 //!   last update is always evaluated: the final report.
 //! * **Best.** An evaluation becomes the best when its HV is strictly
-//!   greater than the best's, so a tie keeps the earlier model.
+//!   greater than the best's, so a tie keeps the earlier model. A NaN or
+//!   infinite HV (an overflowed evaluation) is logged, never the best.
 //! * **Commit order.** An evaluated update writes its log line, then
 //!   `best.d3po` if it is the new best, then the checkpoint, which commits
 //!   both; a kill in between is undone by the next resume (`cli::run_dir`).
@@ -105,9 +106,11 @@ pub enum End<R> {
     Interrupted { updates: u64, steps: u64 },
 }
 
-/// Whether an evaluation's `hv` replaces `best`.
+/// Whether an evaluation's `hv` replaces `best`: strictly greater, and
+/// finite (a NaN would stay the best for good, as nothing compares greater,
+/// and JSON stores NaN and ±∞ as `null`, which no resume reads).
 pub fn is_better(hv: f64, best: Option<&BestEval>) -> bool {
-    best.is_none_or(|b| hv > b.value)
+    hv.is_finite() && best.is_none_or(|b| hv > b.value)
 }
 
 /// A run in progress: the trainer, its schedule and its last committed state.
@@ -441,5 +444,30 @@ mod tests {
             let b = saved.best.unwrap();
             assert_eq!((b.value.to_bits(), b.update), (hv.to_bits(), 1));
         }
+    }
+
+    /// A NaN or infinite HV (an overflowed evaluation) is logged but never
+    /// the best: it cannot be compared, and JSON would store it as `null`,
+    /// which no resume reads. The first finite HV after it is the best.
+    #[test]
+    fn a_non_finite_hv_never_becomes_the_best() {
+        let hvs = [0.0, f64::NAN, f64::INFINITY, 2.0, f64::NAN, 1.0];
+        let (r, _) = run(trainer(BATCH), 5, true, &hvs);
+        let best = r.trainer().best.as_ref().unwrap();
+        assert_eq!((best.value, best.update), (2.0, 3));
+        let bests = r.output.events.iter().filter(|e| *e == "best").count();
+        assert_eq!(bests, 1, "{:?}", r.output.events);
+        let t = resumed(&r.output.checkpoint);
+        assert_eq!(t.best.map(|b| b.value), Some(2.0));
+        // Only non-finite HVs: no best at all, and the checkpoint still reads.
+        let (r, _) = run(
+            trainer(BATCH),
+            2,
+            true,
+            &[f64::NAN, f64::NAN, f64::NEG_INFINITY],
+        );
+        assert!(r.trainer().best.is_none());
+        assert!(!r.output.events.iter().any(|e| e == "best"));
+        resumed(&r.output.checkpoint);
     }
 }

@@ -8,8 +8,8 @@
 //! The run directory gets `config.json` (resolved, with the seed and env),
 //! `metrics.jsonl` (one line per update; the evaluated ones, the last
 //! included, carry `eval_hv`/`eval_eu`), `model.d3po` (final), `best.d3po`
-//! (the model of the strictly best evaluation HV so far, final evaluation
-//! included), `eval.json`, `front.csv` and `front.svg` (final evaluation),
+//! (the model of the strictly best finite evaluation HV so far, final
+//! evaluation included; `algo::run`), `eval.json`, `front.csv` and `front.svg` (final evaluation),
 //! `checkpoint.json` (at the start, at every evaluation, at the end, on
 //! Ctrl-C/SIGTERM and when an update or evaluation fails; `--resume DIR`
 //! continues from it), and with `eval_every > 0` also
