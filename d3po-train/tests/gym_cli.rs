@@ -512,3 +512,65 @@ fn a_venv_removed_mid_run_is_reported_with_a_checkpoint() {
     assert_eq!(log_lines(&out) as u64, updates, "metrics.jsonl");
     assert!(worker_children(child.id()).is_empty());
 }
+
+/// Issue 27: finite rewards × 1e200 make the reward normaliser's variance
+/// infinite. The run used to go on (every reward normalised to 0), exit 0
+/// and write `"var": [null, null]`, a checkpoint no resume or export reads.
+/// The divergence check covers the normalisers: the run stops at update 1
+/// and the checkpoint it leaves (the start) is finite and exports.
+#[test]
+fn an_overflowing_reward_normaliser_stops_the_run_with_a_readable_checkpoint() {
+    common::python_env();
+    let out = tmp_dir("overflow");
+    let mut child = start_fault_run(&out, "none", &["--option", "reward_scale=1e200"], None);
+    let (status, stderr) = wait_for_exit(&mut child, Duration::from_secs(120));
+    assert!(!status.success(), "the run ended normally: {stderr}");
+    assert!(
+        stderr.contains("training diverged at update 1")
+            && stderr.contains("rewards")
+            && stderr.contains("not finite")
+            && stderr.contains("--resume"),
+        "{stderr}"
+    );
+    let text = std::fs::read_to_string(out.join("checkpoint.json")).unwrap();
+    // No number written as null (`best` is null before the first evaluation).
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut nulls = Vec::new();
+    nulls_in(&value, String::new(), &mut nulls);
+    assert_eq!(nulls, ["/best"], "non-finite values written as null");
+    let ckpt = d3po_train::algo::trainer::Checkpoint::from_json(text.as_bytes()).unwrap();
+    assert_eq!(ckpt.updates, 0);
+    let model = out.join("exported.d3po");
+    let export = bin()
+        .args(["export", "--checkpoint"])
+        .arg(&out)
+        .arg("--out")
+        .arg(&model)
+        .env("PYTHONPATH", fault_env_dir())
+        .output()
+        .unwrap();
+    assert!(
+        export.status.success(),
+        "{}",
+        String::from_utf8_lossy(&export.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// JSON pointers of every `null` in `v`.
+fn nulls_in(v: &serde_json::Value, at: String, out: &mut Vec<String>) {
+    match v {
+        serde_json::Value::Null => out.push(at),
+        serde_json::Value::Array(items) => {
+            for (i, x) in items.iter().enumerate() {
+                nulls_in(x, format!("{at}/{i}"), out);
+            }
+        }
+        serde_json::Value::Object(map) => {
+            for (k, x) in map {
+                nulls_in(x, format!("{at}/{k}"), out);
+            }
+        }
+        _ => {}
+    }
+}

@@ -182,15 +182,21 @@ impl RewardNormalizer {
             self.dim,
             fresh.dim
         );
-        self.stats
-            .check(self.dim)
-            .map_err(|e| anyhow::anyhow!("stats.{e}"))?;
         ensure!(
             self.returns.len() == fresh.returns.len(),
             "returns has {} entries, expected {} (num_envs × objectives)",
             self.returns.len(),
             fresh.returns.len()
         );
+        self.check_values()
+    }
+
+    /// Statistics of `dim` finite values (variances ≥ 0) and finite
+    /// returns: what a checkpoint can store and a resume accepts.
+    pub fn check_values(&self) -> anyhow::Result<()> {
+        self.stats
+            .check(self.dim)
+            .map_err(|e| anyhow::anyhow!("stats.{e}"))?;
         if let Some(i) = self.returns.iter().position(|x| !x.is_finite()) {
             bail!("returns[{i}] = {} is not finite", self.returns[i]);
         }

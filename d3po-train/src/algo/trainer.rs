@@ -330,21 +330,16 @@ impl Trainer {
                 stats.minibatch_mean.diversity_loss
             ]
             .iter()
-            .all(|v| v.is_finite())
-                && self
-                    .learner
-                    .actor
-                    .mlp
-                    .params()
-                    .iter()
-                    .chain(&self.learner.actor.log_std)
-                    .all(|p| p.is_finite()),
-            "training diverged at update {} (non-finite loss or parameters: value loss {}, policy objective {}, diversity {})",
+            .all(|v| v.is_finite()),
+            "training diverged at update {} (non-finite loss: value loss {}, policy objective {}, diversity {})",
             self.updates + 1,
             stats.minibatch_mean.value_loss,
             stats.minibatch_mean.policy_objective,
             stats.minibatch_mean.diversity_loss
         );
+        self.check_state().map_err(|e| {
+            anyhow::anyhow!("training diverged at update {}: {e}", self.updates + 1)
+        })?;
         self.rollout_seconds += (t1 - t0).as_secs_f64();
         self.update_seconds += (t2 - t1).as_secs_f64();
         self.updates += 1;
@@ -368,6 +363,35 @@ impl Trainer {
             eval_hv: None,
             eval_eu: None,
         })
+    }
+
+    /// The state is one a checkpoint can hold and a resume accepts: every
+    /// parameter, Adam moment and normaliser statistic finite — the checks
+    /// [`Checkpoint::check_against`] applies when reading, here against the
+    /// trainer's own shapes. Finite rewards can still overflow a running
+    /// variance (rewards ×1e200); JSON would store the ∞ as `null`.
+    fn check_state(&self) -> anyhow::Result<()> {
+        let l = &self.learner;
+        l.actor
+            .mlp
+            .check(l.actor.mlp.sizes())
+            .map_err(|e| anyhow::anyhow!("actor.mlp.{e}"))?;
+        l.critic
+            .mlp
+            .check(l.critic.mlp.sizes())
+            .map_err(|e| anyhow::anyhow!("critic.mlp.{e}"))?;
+        if let Some(i) = l.actor.log_std.iter().position(|x| !x.is_finite()) {
+            anyhow::bail!("actor.log_std[{i}] = {} is not finite", l.actor.log_std[i]);
+        }
+        for (name, opt, len) in l.optimisers() {
+            opt.check(len).map_err(|e| anyhow::anyhow!("{name}.{e}"))?;
+        }
+        self.obs_rms
+            .check(self.obs_rms.mean.len())
+            .map_err(|e| anyhow::anyhow!("obs_rms.{e}"))?;
+        self.rewards
+            .check_values()
+            .map_err(|e| anyhow::anyhow!("rewards.{e}"))
     }
 
     /// The current actor as a d3po-infer model file.

@@ -9,7 +9,8 @@ Two objectives, a 2-d observation, two actions; an episode is 10 steps. After
   "hang"  sleeps forever inside `step`,
   "spin"  loops forever in Python (holds the GIL between switches),
   "exit"  ends the process at once (os._exit), as a crash in C code would.
-With `child_pid_file`, the env's first reset also starts a long-running
+`reward_scale` multiplies the rewards (finite, but 1e200 overflows any
+running variance). With `child_pid_file`, the env's first reset also starts a long-running
 child process (as envs that drive an external simulator do) and appends its
 pid to that file, so a test can check it does not outlive the run.
 """
@@ -26,10 +27,11 @@ from gymnasium import spaces
 class FaultEnv(gym.Env):
     metadata = {"render_modes": []}
 
-    def __init__(self, fault="none", after=0, child_pid_file=None):
+    def __init__(self, fault="none", after=0, child_pid_file=None, reward_scale=1.0):
         if fault not in ("none", "raise", "hang", "spin", "exit"):
             raise ValueError(f"unknown fault {fault!r}")
         self.fault, self.after = fault, int(after)
+        self.reward_scale = float(reward_scale)
         self.observation_space = spaces.Box(0.0, 10.0, shape=(2,), dtype=np.float64)
         self.action_space = spaces.Discrete(2)
         self.reward_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float64)
@@ -52,6 +54,7 @@ class FaultEnv(gym.Env):
             self.misbehave()
         self.t += 1
         reward = np.array([1.0, -1.0]) if action == 1 else np.array([-1.0, 1.0])
+        reward = reward * self.reward_scale
         obs = np.array([float(self.t), self.np_random.uniform()])
         return obs, reward, self.t >= 10, False, {}
 
