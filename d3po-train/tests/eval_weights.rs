@@ -308,3 +308,24 @@ fn preference_sets_generate_what_they_name() {
     .unwrap();
     assert_eq!(json, r#"{"kind":"energy","count":100,"seed":42}"#);
 }
+
+/// A stop request ends an energy-set computation (minutes for thousands of
+/// weights) at its next iteration, and caches nothing: the same set asked
+/// for again afterwards is the full one.
+#[test]
+fn an_energy_set_computation_stops_when_asked() {
+    use d3po_train::eval::weights::energy_weights_until;
+    let asked = std::cell::Cell::new(0);
+    let stop = || {
+        asked.set(asked.get() + 1);
+        asked.get() > 20
+    };
+    assert_eq!(
+        energy_weights_until(3, 60, 9_191, &stop),
+        Err(MetricError::Stopped)
+    );
+    assert_eq!(asked.get(), 21, "asked once per iteration until it stopped");
+    let full = energy_weights_until(3, 60, 9_191, &|| false).unwrap();
+    assert_eq!(full.len(), 60);
+    assert_eq!(full, energy_weights(3, 60, 9_191).unwrap());
+}

@@ -469,3 +469,90 @@ fn ctrl_c_commits_the_last_update_and_the_run_resumes() {
     assert_eq!(lines() as u64, logged + 1, "one more update, none redone");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// Issue 27: SIGTERM during a long evaluation was ignored until the
+/// evaluation ended (49 minutes with `eval_prefs=10000 eval_episodes=1000`).
+/// The untrained policy's evaluation here is 400 × 1000 episodes of 200
+/// steps (8·10⁷ steps, about a minute and a half); SIGTERM two seconds into
+/// it must end the run within seconds, with the start committed.
+#[test]
+fn sigterm_during_a_long_evaluation_stops_the_run_at_once() {
+    let out = tmp_dir("sigterm-eval");
+    let mut child = bin()
+        .args(["train", "--env", "mo-mountaincar-v0", "--steps", "100000"])
+        .args(["--seed", "4", "--quiet", "--out"])
+        .arg(&out)
+        .args(["--set", "eval_every=512", "--set", "eval_prefs=400"])
+        .args(["--set", "eval_episodes=1000"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !out.join("checkpoint.json").exists() {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "no checkpoint at the start"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    let sent = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let signalled = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if signalled.elapsed().as_secs() > 15 {
+            let _ = child.kill();
+            panic!("still evaluating 15 s after SIGTERM");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted at step 0"), "{stderr}");
+    let ckpt: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
+    assert_eq!(ckpt["updates"], 0);
+    assert!(
+        !out.join("eval_initial.json").exists(),
+        "an evaluation cut short was written"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Each factor within its limit, the evaluation they make together is not:
+/// 10 000 preferences × 1000 episodes × 200 steps is refused before training.
+#[test]
+fn an_evaluation_of_too_many_steps_is_refused() {
+    let out = bin()
+        .args([
+            "train",
+            "--env",
+            "mo-mountaincar-v0",
+            "--steps",
+            "512",
+            "--quiet",
+        ])
+        .args([
+            "--set",
+            "eval_prefs=10000",
+            "--set",
+            "eval_episodes=1000",
+            "--out",
+        ])
+        .arg(tmp_dir("eval-work"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("10000 × 1000 × 200") && err.contains("limit of 100000000"),
+        "{err}"
+    );
+}

@@ -381,6 +381,10 @@ pub mod limits {
     pub const MAX_EVAL_PREFS: usize = 10_000;
     /// Episodes per preference per evaluation (the protocols use 1 and 5).
     pub const MAX_EVAL_EPISODES: usize = 1000;
+    /// Env steps one evaluation may take at most, preferences × episodes ×
+    /// the episode limit (the paper's protocol: 100 × 5 × 1000 = 5·10⁵):
+    /// each factor within its limit could otherwise ask for hours.
+    pub const MAX_EVAL_STEPS: u128 = 100_000_000;
     /// Estimated memory of the rollout and update buffers: 4 GiB.
     pub const MAX_TRAINING_BYTES: u64 = 4 << 30;
 }

@@ -20,12 +20,14 @@
 //!   run killed before its first evaluation can be resumed.
 //! * **Stopping.** A failed update or evaluation saves the last committed
 //!   state and ends the run with the error ([`RunOutput::stopped`] says how
-//!   to continue). A stop request (Ctrl-C) is honoured between updates: the
-//!   state after the last update is saved.
+//!   to continue). A stop request (Ctrl-C) is honoured between updates and
+//!   inside an evaluation (which may take minutes): the state after the
+//!   last update that needed no evaluation or whose evaluation was done is
+//!   saved; an update whose evaluation was cut short is redone on resume.
 
 use super::checkpoint::{BEST_METRIC, BestEval, Checkpoint};
 use super::trainer::{LogLine, Trainer};
-use crate::eval::policy_eval::{EvalReport, Protocol};
+use crate::eval::policy_eval::{EvalReport, EvaluationStopped, Protocol};
 
 /// One evaluation: the numbers the run needs and the evaluator's report.
 #[derive(Clone, Debug)]
@@ -41,16 +43,18 @@ pub struct Evaluation<R> {
 pub trait Evaluator {
     type Report;
     /// Evaluates `trainer`'s policy under `protocol` (the run's preferences
-    /// and episodes are in `trainer.cfg`).
+    /// and episodes are in `trainer.cfg`). Gives up with
+    /// [`EvaluationStopped`] once `stop()` is true.
     fn evaluate(
         &mut self,
         trainer: &Trainer,
         protocol: &Protocol,
+        stop: &dyn Fn() -> bool,
     ) -> anyhow::Result<Evaluation<Self::Report>>;
 }
 
 /// The real evaluation: the exported model, run by d3po-infer
-/// ([`Trainer::evaluate`]).
+/// ([`Trainer::evaluate_until`]).
 pub struct PolicyEvaluator;
 
 impl Evaluator for PolicyEvaluator {
@@ -60,9 +64,10 @@ impl Evaluator for PolicyEvaluator {
         &mut self,
         trainer: &Trainer,
         protocol: &Protocol,
+        stop: &dyn Fn() -> bool,
     ) -> anyhow::Result<Evaluation<EvalReport>> {
         let (prefs, episodes) = (trainer.cfg.eval_prefs, trainer.cfg.eval_episodes);
-        let report = trainer.evaluate(protocol, prefs, episodes)?;
+        let report = trainer.evaluate_until(protocol, prefs, episodes, stop)?;
         Ok(Evaluation {
             hv: report.metrics.hv.value,
             eu: report.metrics.eu,
@@ -102,8 +107,13 @@ pub enum End<R> {
     /// that had nothing left to do (its last update was evaluated before).
     Finished(Option<Evaluation<R>>),
     /// A stop was requested; the state after `updates` updates (`steps`
-    /// steps) is saved.
-    Interrupted { updates: u64, steps: u64 },
+    /// steps) is saved. `abandoned`: the update whose evaluation was cut
+    /// short (not committed).
+    Interrupted {
+        updates: u64,
+        steps: u64,
+        abandoned: Option<u64>,
+    },
 }
 
 /// Whether an evaluation's `hv` replaces `best`: strictly greater, and
@@ -161,7 +171,8 @@ impl<E: Evaluator, O: RunOutput<E::Report>> RunLoop<E, O> {
     }
 
     /// Runs to the end or to a stop request (`stop()` is polled between
-    /// updates). `fresh`: a new run, whose starting state is saved first.
+    /// updates and during evaluations). `fresh`: a new run, whose starting
+    /// state is saved first.
     pub fn run(&mut self, fresh: bool, stop: &dyn Fn() -> bool) -> anyhow::Result<End<E::Report>> {
         if fresh {
             self.output.save_checkpoint(&self.last_good)?;
@@ -169,9 +180,10 @@ impl<E: Evaluator, O: RunOutput<E::Report>> RunLoop<E, O> {
         let every = self.trainer.cfg.eval_every;
         if every > 0 && self.trainer.updates == 0 {
             // The untrained policy, the baseline the run should beat.
-            let eval = match self.evaluate_now() {
+            let eval = match self.evaluate(stop) {
                 Ok(eval) => eval,
-                Err(e) => {
+                Err(Fault::Stopped) => return self.interrupted(None),
+                Err(Fault::Failed(e)) => {
                     return Err(self.stopped(e.context("evaluating the untrained policy"), 0));
                 }
             };
@@ -183,7 +195,7 @@ impl<E: Evaluator, O: RunOutput<E::Report>> RunLoop<E, O> {
         while self.trainer.steps < self.total_steps {
             if stop() {
                 // Every update so far is logged: commit the last one and stop.
-                return self.interrupted();
+                return self.interrupted(None);
             }
             let mut line = match self.trainer.iterate() {
                 Ok(line) => line,
@@ -194,11 +206,13 @@ impl<E: Evaluator, O: RunOutput<E::Report>> RunLoop<E, O> {
                 if !last {
                     self.next_eval += every;
                 }
-                // A failed evaluation leaves this update uncommitted: the
-                // resumed run redoes it (deterministically) and evaluates again.
-                let eval = match self.evaluate_now() {
+                // An evaluation that fails or is cut short leaves this update
+                // uncommitted: the resumed run redoes it (deterministically)
+                // and evaluates again.
+                let eval = match self.evaluate(stop) {
                     Ok(eval) => eval,
-                    Err(e) => {
+                    Err(Fault::Stopped) => return self.interrupted(Some(self.trainer.updates)),
+                    Err(Fault::Failed(e)) => {
                         let e =
                             e.context(format!("evaluating after update {}", self.trainer.updates));
                         return Err(self.stopped(e, self.trainer.steps));
@@ -238,15 +252,29 @@ impl<E: Evaluator, O: RunOutput<E::Report>> RunLoop<E, O> {
 
     /// One evaluation of the current policy (outside the schedule too: the
     /// final report of a resumed run that had nothing left to do).
-    pub fn evaluate_now(&mut self) -> anyhow::Result<Evaluation<E::Report>> {
-        self.evaluator.evaluate(&self.trainer, &self.protocol)
+    pub fn evaluate_now(
+        &mut self,
+        stop: &dyn Fn() -> bool,
+    ) -> anyhow::Result<Evaluation<E::Report>> {
+        self.evaluator.evaluate(&self.trainer, &self.protocol, stop)
     }
 
-    fn interrupted(&mut self) -> anyhow::Result<End<E::Report>> {
+    fn evaluate(&mut self, stop: &dyn Fn() -> bool) -> Result<Evaluation<E::Report>, Fault> {
+        self.evaluate_now(stop).map_err(|e| {
+            if e.is::<EvaluationStopped>() {
+                Fault::Stopped
+            } else {
+                Fault::Failed(e)
+            }
+        })
+    }
+
+    fn interrupted(&mut self, abandoned: Option<u64>) -> anyhow::Result<End<E::Report>> {
         self.output.save_checkpoint(&self.last_good)?;
         Ok(End::Interrupted {
             updates: self.last_good.updates,
             steps: self.last_good.steps,
+            abandoned,
         })
     }
 
@@ -254,6 +282,12 @@ impl<E: Evaluator, O: RunOutput<E::Report>> RunLoop<E, O> {
         let saved = self.output.save_checkpoint(&self.last_good);
         self.output.stopped(error, steps, &self.last_good, saved)
     }
+}
+
+/// Why an evaluation gave no result.
+enum Fault {
+    Stopped,
+    Failed(anyhow::Error),
 }
 
 #[cfg(test)]
@@ -293,6 +327,9 @@ mod tests {
     struct Scripted {
         hvs: Vec<f64>,
         asked_at: Vec<u64>,
+        /// Sets the flag when asked after this update: a Ctrl-C arriving
+        /// during that evaluation.
+        stop_when_asked_at: Option<(u64, std::rc::Rc<std::cell::Cell<bool>>)>,
     }
 
     impl Scripted {
@@ -300,6 +337,7 @@ mod tests {
             Scripted {
                 hvs: hvs.to_vec(),
                 asked_at: Vec::new(),
+                stop_when_asked_at: None,
             }
         }
     }
@@ -307,7 +345,18 @@ mod tests {
     impl Evaluator for Scripted {
         type Report = ();
 
-        fn evaluate(&mut self, t: &Trainer, _: &Protocol) -> anyhow::Result<Evaluation<()>> {
+        fn evaluate(
+            &mut self,
+            t: &Trainer,
+            _: &Protocol,
+            stop: &dyn Fn() -> bool,
+        ) -> anyhow::Result<Evaluation<()>> {
+            if let Some((at, flag)) = &self.stop_when_asked_at {
+                flag.set(flag.get() || t.updates == *at);
+            }
+            if stop() {
+                return Err(EvaluationStopped.into());
+            }
             let k = self.asked_at.len();
             let hv = *self
                 .hvs
@@ -469,5 +518,49 @@ mod tests {
         assert!(r.trainer().best.is_none());
         assert!(!r.output.events.iter().any(|e| e == "best"));
         resumed(&r.output.checkpoint);
+    }
+
+    /// A stop asked for during an evaluation: the evaluated update is not
+    /// committed (the checkpoint holds the update before), and the run
+    /// resumed from there redoes it and evaluates it.
+    #[test]
+    fn a_stop_during_an_evaluation_commits_the_update_before() {
+        let flag = std::rc::Rc::new(std::cell::Cell::new(false));
+        let mut evaluator = Scripted::new(&[1.0, 2.0]);
+        evaluator.stop_when_asked_at = Some((4, flag.clone()));
+        let mut r = RunLoop::new(
+            trainer(2 * BATCH),
+            6 * BATCH,
+            Protocol::paper(1),
+            Vec::new(),
+            evaluator,
+            Recorder::default(),
+        );
+        let end = r.run(true, &|| flag.get()).unwrap();
+        assert!(
+            matches!(
+                end,
+                End::Interrupted {
+                    updates: 3,
+                    steps: 48,
+                    abandoned: Some(4)
+                }
+            ),
+            "{end:?}"
+        );
+        let expected = [
+            "checkpoint 0",
+            "initial",
+            "log 1",
+            "log 2",
+            "best",
+            "checkpoint 2",
+            "log 3",
+            "checkpoint 3",
+        ];
+        assert_eq!(r.output.events, expected);
+        let (again, _) = run(resumed(&r.output.checkpoint), 6, false, &[3.0, 4.0]);
+        assert_eq!(again.evaluator.asked_at, [4, 6]);
+        assert_eq!(again.output.events[..3], ["log 4", "best", "checkpoint 4"]);
     }
 }

@@ -15,7 +15,8 @@ use super::normalize::{RewardNormalizer, RunningMeanStd};
 use super::rows::Rows;
 use super::update::{Learner, UpdateStats};
 use crate::env::{ActionSpace, BatchActions, EnvOptions, EnvSpec, VectorEnv, make};
-use crate::eval::policy_eval::{EvalReport, Protocol, evaluate};
+use crate::eval::MetricError;
+use crate::eval::policy_eval::{EvalReport, EvaluationStopped, Protocol, evaluate_until, step_cap};
 use crate::eval::weights::PreferenceSet;
 use crate::nn::MlpCache;
 use anyhow::{Context, ensure};
@@ -98,6 +99,7 @@ impl Trainer {
             Head::Categorical { .. } => 1,
         };
         cfg.check_memory(obs_dim, d, action_width)?;
+        check_eval_work(&cfg, &spec)?;
         let actor = Actor::new(input, &cfg.hidden, head, cfg.log_std_init as f32, &mut rng)?;
         let critic = Critic::new(input, &cfg.hidden, d, &mut rng)?;
         let roll = Rollout::new(
@@ -414,6 +416,19 @@ impl Trainer {
         prefs: usize,
         episodes: usize,
     ) -> anyhow::Result<EvalReport> {
+        self.evaluate_until(protocol, prefs, episodes, &|| false)
+    }
+
+    /// [`evaluate`](Self::evaluate), giving up with [`EvaluationStopped`]
+    /// once `stop()` is true (asked while the weights are computed and
+    /// before every step).
+    pub fn evaluate_until(
+        &self,
+        protocol: &Protocol,
+        prefs: usize,
+        episodes: usize,
+        stop: &dyn Fn() -> bool,
+    ) -> anyhow::Result<EvalReport> {
         let bytes = self.export()?;
         let mut storage = vec![0f32; bytes.len() / 4];
         let mut policy = d3po_infer::Policy::from_bytes_into(&bytes, &mut storage)
@@ -422,18 +437,44 @@ impl Trainer {
             count: prefs,
             seed: 42,
         };
-        let weights = set.generate(self.spec.reward_dim())?;
+        let weights = match set.generate_until(self.spec.reward_dim(), stop) {
+            Err(MetricError::Stopped) => return Err(EvaluationStopped.into()),
+            w => w?,
+        };
         let (id, options) = (self.run.env_id.clone(), self.run.env_options.clone());
-        let mut report = evaluate(
+        let mut report = evaluate_until(
             || Ok(make(&id, options.clone())?),
             &mut policy,
             &weights,
             episodes,
             protocol,
+            stop,
         )?;
         report.preference_set = Some(set);
         Ok(report)
     }
+}
+
+/// Refuses evaluations of more than [`MAX_EVAL_STEPS`] env steps: the
+/// preferences × episodes × the episode limit of `spec` under the run's
+/// protocol (`eval_prefs` 10 000 × `eval_episodes` 1000, each within its
+/// limit, asked mountaincar for 2·10⁹ steps per evaluation).
+///
+/// [`MAX_EVAL_STEPS`]: super::config::limits::MAX_EVAL_STEPS
+fn check_eval_work(cfg: &Config, spec: &EnvSpec) -> anyhow::Result<()> {
+    use super::config::limits::MAX_EVAL_STEPS;
+    let cap = step_cap(&Protocol::paper(0), spec);
+    let steps = cfg.eval_prefs as u128 * cfg.eval_episodes as u128 * cap as u128;
+    ensure!(
+        steps <= MAX_EVAL_STEPS,
+        "eval_prefs × eval_episodes × the episode limit of {} = {} × {} × {cap} = {steps} env \
+         steps per evaluation, above the limit of {MAX_EVAL_STEPS}; lower eval_prefs or \
+         eval_episodes",
+        spec.id,
+        cfg.eval_prefs,
+        cfg.eval_episodes
+    );
+    Ok(())
 }
 
 /// ω ~ Dirichlet(c) (c = 1: uniform on the simplex), via normalised Gammas.

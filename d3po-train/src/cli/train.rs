@@ -25,8 +25,10 @@
 //! a rename. Why this order and not marked lines: [`super::run_dir`].
 //!
 //! Ctrl-C (or SIGTERM) lets the update under way finish, commits it and
-//! exits with 130, so nothing logged is lost; a second Ctrl-C exits at once
-//! (the last committed checkpoint stays valid).
+//! exits with 130, so nothing logged is lost; during an evaluation it cuts
+//! the evaluation short and commits the update before (the resumed run
+//! redoes the evaluated one). A second Ctrl-C exits at once (the last
+//! committed checkpoint stays valid).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -36,7 +38,7 @@ use crate::algo::run::{End, Evaluation, PolicyEvaluator, RunLoop, RunOutput};
 use crate::algo::trainer::{LogLine, RunSpec, Trainer};
 use crate::algo::{Config, Preset};
 use crate::env::EnvOptions;
-use crate::eval::policy_eval::{EvalReport, Protocol};
+use crate::eval::policy_eval::{EvalReport, EvaluationStopped, Protocol};
 use anyhow::{Context, bail, ensure};
 use clap::{Args, ValueEnum};
 use serde_json::Value;
@@ -349,9 +351,16 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let stop = || interrupted.stop_requested();
     let final_eval = match run.run(args.resume.is_none(), &stop)? {
         End::Finished(eval) => eval,
-        End::Interrupted { updates, steps } => {
+        End::Interrupted {
+            updates,
+            steps,
+            abandoned,
+        } => {
+            let cut = abandoned.map_or(String::new(), |u| {
+                format!(" (the evaluation after update {u} was cut short: that update is redone)")
+            });
             eprintln!(
-                "interrupted at step {steps} (update {updates}): {} saved; continue with --resume {}",
+                "interrupted at step {steps} (update {updates}){cut}: {} saved; continue with --resume {}",
                 out.join("checkpoint.json").display(),
                 out.display()
             );
@@ -364,7 +373,13 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     // evaluated before; report that model again.
     let report = match final_eval {
         Some(eval) => eval.report,
-        None => run.evaluate_now()?.report,
+        None => match run.evaluate_now(&stop) {
+            Err(e) if e.is::<EvaluationStopped>() => {
+                eprintln!("interrupted during the final evaluation; the run is complete");
+                return Err(Interrupted.into());
+            }
+            r => r?.report,
+        },
     };
     let trainer = run.trainer();
     write_report(

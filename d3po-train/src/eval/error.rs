@@ -39,6 +39,8 @@ pub enum MetricError {
     },
     /// A parameter outside its domain (sample count 0, negative weight, …).
     InvalidArgument(String),
+    /// The caller asked a long computation to stop (Ctrl-C during training).
+    Stopped,
 }
 
 impl fmt::Display for MetricError {
@@ -64,6 +66,7 @@ impl fmt::Display for MetricError {
             ),
             MetricError::Empty { what } => write!(f, "{what} is empty"),
             MetricError::InvalidArgument(m) => f.write_str(m),
+            MetricError::Stopped => f.write_str("stopped on request"),
         }
     }
 }

@@ -4,7 +4,7 @@ use anyhow::{Context, bail, ensure};
 use serde::{Deserialize, Serialize};
 
 use super::{PreferencePolicy, Protocol};
-use crate::env::{Action, ActionSpace, MoEnv};
+use crate::env::{Action, ActionSpace, EnvSpec, MoEnv};
 use crate::eval::crowding::crowding_cut;
 use crate::eval::pareto::non_dominated_indices;
 use crate::eval::summary::{FrontMetrics, front_metrics};
@@ -13,6 +13,26 @@ use crate::eval::weights::PreferenceSet;
 
 /// Step cap when neither the protocol nor the env sets one.
 const FALLBACK_STEP_CAP: usize = 100_000;
+
+/// The most steps an episode of `spec` gets under `protocol`.
+pub fn step_cap(protocol: &Protocol, spec: &EnvSpec) -> usize {
+    protocol
+        .max_episode_steps
+        .or(spec.max_episode_steps)
+        .unwrap_or(FALLBACK_STEP_CAP)
+}
+
+/// [`evaluate_until`] gave up because its caller asked it to stop.
+#[derive(Debug)]
+pub struct EvaluationStopped;
+
+impl std::fmt::Display for EvaluationStopped {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("evaluation stopped on request")
+    }
+}
+
+impl std::error::Error for EvaluationStopped {}
 
 /// Everything an evaluation produced, with the settings needed to repeat it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -91,11 +111,36 @@ where
 /// preference must have the env's reward dimension, finite non-negative
 /// entries and a positive sum; it is normalised to sum 1.
 pub fn evaluate<F, P>(
+    make_env: F,
+    policy: &mut P,
+    prefs: &[Vec<f64>],
+    episodes_per_pref: usize,
+    protocol: &Protocol,
+) -> anyhow::Result<EvalReport>
+where
+    F: FnMut() -> anyhow::Result<Box<dyn MoEnv>>,
+    P: PreferencePolicy + ?Sized,
+{
+    evaluate_until(
+        make_env,
+        policy,
+        prefs,
+        episodes_per_pref,
+        protocol,
+        &|| false,
+    )
+}
+
+/// [`evaluate`], giving up with [`EvaluationStopped`] once `stop()` is true
+/// (asked before every step: an evaluation may run for minutes, and Ctrl-C
+/// during training must not wait for it).
+pub fn evaluate_until<F, P>(
     mut make_env: F,
     policy: &mut P,
     prefs: &[Vec<f64>],
     episodes_per_pref: usize,
     protocol: &Protocol,
+    stop: &dyn Fn() -> bool,
 ) -> anyhow::Result<EvalReport>
 where
     F: FnMut() -> anyhow::Result<Box<dyn MoEnv>>,
@@ -119,10 +164,7 @@ where
         .clone()
         .unwrap_or_else(|| spec.ref_point.clone());
     let prefs = normalise_preferences(prefs, dim)?;
-    let cap = protocol
-        .max_episode_steps
-        .or(spec.max_episode_steps)
-        .unwrap_or(FALLBACK_STEP_CAP);
+    let cap = step_cap(protocol, &spec);
 
     let mut obs = vec![0.0; spec.obs_dim()];
     let mut reward = vec![0.0; dim];
@@ -138,6 +180,9 @@ where
             let mut discount = 1.0;
             let mut ended = false;
             for _ in 0..cap {
+                if stop() {
+                    return Err(EvaluationStopped.into());
+                }
                 policy.act(&obs, pref, &mut action)?;
                 let info = match spec.action_space {
                     ActionSpace::Discrete { n } => {

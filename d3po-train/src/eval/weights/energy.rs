@@ -52,6 +52,18 @@ pub const MAX_ENERGY_WEIGHTS: usize = 10_000;
 
 /// `count` well-spaced weights of dimension `dim` from `seed`.
 pub fn energy_weights(dim: usize, count: usize, seed: u64) -> Result<Points, MetricError> {
+    energy_weights_until(dim, count, seed, &|| false)
+}
+
+/// [`energy_weights`], giving up with [`MetricError::Stopped`] once
+/// `stop()` is true (asked once per k-means and per optimisation iteration:
+/// 3000 weights take minutes, 10 000 about half an hour).
+pub fn energy_weights_until(
+    dim: usize,
+    count: usize,
+    seed: u64,
+    stop: &dyn Fn() -> bool,
+) -> Result<Points, MetricError> {
     // The optimisation costs ~0.4 s for 100 weights in 9-d and the result is
     // a pure function of its arguments, so repeated evaluations (every
     // periodic evaluation of a training run) reuse it.
@@ -65,7 +77,7 @@ pub fn energy_weights(dim: usize, count: usize, seed: u64) -> Result<Points, Met
     {
         return Ok(hit);
     }
-    let points = compute_energy_weights(dim, count, seed)?;
+    let points = compute_energy_weights(dim, count, seed, stop)?;
     if let Ok(mut c) = cache.lock() {
         if c.len() >= 64 {
             c.clear(); // a bound, not an LRU: sets are few and cheap to redo
@@ -75,7 +87,12 @@ pub fn energy_weights(dim: usize, count: usize, seed: u64) -> Result<Points, Met
     Ok(points)
 }
 
-fn compute_energy_weights(dim: usize, count: usize, seed: u64) -> Result<Points, MetricError> {
+fn compute_energy_weights(
+    dim: usize,
+    count: usize,
+    seed: u64,
+    stop: &dyn Fn() -> bool,
+) -> Result<Points, MetricError> {
     check_dim_count(dim, count)?;
     if count > MAX_ENERGY_WEIGHTS {
         return Err(MetricError::InvalidArgument(format!(
@@ -91,8 +108,8 @@ fn compute_energy_weights(dim: usize, count: usize, seed: u64) -> Result<Points,
         return Ok(vec![vec![1.0 / dim as f64; dim]]);
     }
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let init = initial_points(dim, count, &mut rng)?;
-    let mut best = minimise_energy(init, 2.0 * dim as f64);
+    let init = initial_points(dim, count, &mut rng, stop)?;
+    let mut best = minimise_energy(init, 2.0 * dim as f64, stop)?;
     best.sort_by(|a, b| {
         a.iter()
             .zip(b)
@@ -125,7 +142,12 @@ fn partitions_for(dim: usize, count: usize) -> usize {
     p - 1
 }
 
-fn initial_points(dim: usize, count: usize, rng: &mut ChaCha8Rng) -> Result<Points, MetricError> {
+fn initial_points(
+    dim: usize,
+    count: usize,
+    rng: &mut ChaCha8Rng,
+    stop: &dyn Fn() -> bool,
+) -> Result<Points, MetricError> {
     let edges: Points = das_dennis(dim, partitions_for(dim, count))?
         .into_iter()
         .filter(|w| w.contains(&0.0))
@@ -148,6 +170,9 @@ fn initial_points(dim: usize, count: usize, rng: &mut ChaCha8Rng) -> Result<Poin
         }
     }
     while selected.len() < count {
+        if stop() {
+            return Err(MetricError::Stopped);
+        }
         let next = (0..all.len())
             .filter(|&i| !taken[i])
             .max_by(|&a, &b| nearest[a].total_cmp(&nearest[b]).then(b.cmp(&a)));
@@ -159,16 +184,24 @@ fn initial_points(dim: usize, count: usize, rng: &mut ChaCha8Rng) -> Result<Poin
         }
     }
     let mut centroids: Points = selected.iter().map(|&i| all[i].clone()).collect();
-    kmeans(&all, &mut centroids, n_fixed);
+    kmeans(&all, &mut centroids, n_fixed, stop)?;
     Ok(centroids)
 }
 
 /// Lloyd's k-means with the first `n_fixed` centroids held in place.
-fn kmeans(data: &[Vec<f64>], centroids: &mut [Vec<f64>], n_fixed: usize) {
+fn kmeans(
+    data: &[Vec<f64>],
+    centroids: &mut [Vec<f64>],
+    n_fixed: usize,
+    stop: &dyn Fn() -> bool,
+) -> Result<(), MetricError> {
     let (k, dim) = (centroids.len(), data[0].len());
     let mut sums = vec![vec![0.0; dim]; k];
     let mut counts = vec![0usize; k];
     for _ in 0..KMEANS_MAX_ITER {
+        if stop() {
+            return Err(MetricError::Stopped);
+        }
         sums.iter_mut()
             .for_each(|s| s.iter_mut().for_each(|x| *x = 0.0));
         counts.iter_mut().for_each(|c| *c = 0);
@@ -201,6 +234,7 @@ fn kmeans(data: &[Vec<f64>], centroids: &mut [Vec<f64>], n_fixed: usize) {
             break;
         }
     }
+    Ok(())
 }
 
 /// pymoo's recursive simplex projection: zero the negative coordinates,
@@ -285,12 +319,15 @@ impl Adam {
     }
 }
 
-fn minimise_energy(mut x: Points, s: f64) -> Points {
+fn minimise_energy(mut x: Points, s: f64, stop: &dyn Fn() -> bool) -> Result<Points, MetricError> {
     let (n, dim) = (x.len(), x[0].len());
     let mut adam = Adam::new(ADAM_ALPHA, n, dim);
     let (mut best, mut best_energy) = (x.clone(), f64::INFINITY);
     let mut stale = 0;
     for _ in 0..MAX_ITER {
+        if stop() {
+            return Err(MetricError::Stopped);
+        }
         let (energy, mut grad) = energy_and_gradient(&x, s);
         if !energy.is_finite() {
             break;
@@ -329,5 +366,5 @@ fn minimise_energy(mut x: Points, s: f64) -> Points {
             x = next;
         }
     }
-    best
+    Ok(best)
 }

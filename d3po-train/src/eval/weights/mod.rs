@@ -14,7 +14,7 @@ mod energy;
 
 pub use das_dennis::{das_dennis, das_dennis_count};
 pub use dirichlet::dirichlet_weights;
-pub use energy::{MAX_ENERGY_WEIGHTS, energy_weights};
+pub use energy::{MAX_ENERGY_WEIGHTS, energy_weights, energy_weights_until};
 
 use serde::{Deserialize, Serialize};
 
@@ -48,8 +48,18 @@ pub enum PreferenceSet {
 impl PreferenceSet {
     /// The weights of this set in `dim` objectives.
     pub fn generate(&self, dim: usize) -> Result<Vec<Vec<f64>>, MetricError> {
+        self.generate_until(dim, &|| false)
+    }
+
+    /// [`generate`](Self::generate), giving up with [`MetricError::Stopped`]
+    /// once `stop()` is true (energy sets take minutes in the thousands).
+    pub fn generate_until(
+        &self,
+        dim: usize,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<Vec<Vec<f64>>, MetricError> {
         match *self {
-            PreferenceSet::Energy { count, seed } => energy_weights(dim, count, seed),
+            PreferenceSet::Energy { count, seed } => energy_weights_until(dim, count, seed, stop),
             PreferenceSet::DasDennis { partitions } => das_dennis(dim, partitions),
             PreferenceSet::Dirichlet { count, seed } => dirichlet_weights(dim, count, seed),
         }
