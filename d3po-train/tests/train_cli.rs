@@ -257,6 +257,11 @@ fn bad_hyper_parameters_are_named() {
         ("hidden=[]", "hidden"),
         ("hidden=[8,8,8,8,8]", "hidden"),
         ("hidden=[100000]", "hidden width 100000"),
+        // Issue 27: Gamma(1e-300) samples are all 0 and the Dirichlet draw
+        // retried for ever (1e-10 took 16 s).
+        ("pref_concentration=1e-300", "pref_concentration = 1e-300"),
+        ("pref_concentration=1e-10", "pref_concentration"),
+        ("pref_concentration=1e300", "pref_concentration"),
     ] {
         let out = bin()
             .args([

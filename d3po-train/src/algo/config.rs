@@ -287,6 +287,13 @@ impl Config {
                 "{name} must be positive and finite, got {v}"
             );
         }
+        // ω ~ Dirichlet(c) from Gamma(c) samples, which underflow to 0 below
+        // c ≈ 0.01 (p ≈ 6e-4 there, ≈ 0.5 at 0.001; at 1e-300 always).
+        ensure!(
+            (0.01..=1000.0).contains(&self.pref_concentration),
+            "pref_concentration = {:?} is outside [0.01, 1000]",
+            self.pref_concentration
+        );
         for (name, v) in [("gamma", self.gamma), ("gae_lambda", self.gae_lambda)] {
             ensure!(
                 (0.0..=1.0).contains(&v),

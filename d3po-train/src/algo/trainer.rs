@@ -478,22 +478,30 @@ fn check_eval_work(cfg: &Config, spec: &EnvSpec) -> anyhow::Result<()> {
 }
 
 /// ω ~ Dirichlet(c) (c = 1: uniform on the simplex), via normalised Gammas.
+/// A draw whose Gammas all underflowed to 0 is redrawn, a bounded number of
+/// times: at the smallest concentration the config allows (0.01) a draw
+/// fails with p < 1e-3, so 100 failures in a row mean a broken config.
 fn sample_preference(
     concentration: f64,
     rng: &mut impl Rng,
     out: &mut [f32],
 ) -> anyhow::Result<()> {
+    const DRAWS: usize = 100;
     let gamma = Gamma::new(concentration, 1.0).context("Dirichlet concentration")?;
-    loop {
+    for _ in 0..DRAWS {
         let g: Vec<f64> = out.iter().map(|_| gamma.sample(rng)).collect();
         let sum: f64 = g.iter().sum();
-        if sum > 0.0 {
+        if sum > 0.0 && sum.is_finite() {
             out.iter_mut()
                 .zip(&g)
                 .for_each(|(o, &x)| *o = (x / sum) as f32);
             return Ok(());
         }
     }
+    anyhow::bail!(
+        "no Dirichlet({concentration}) preference in {DRAWS} draws: every Gamma sample \
+         underflowed to 0 (pref_concentration too small)"
+    )
 }
 
 impl Trainer {
@@ -573,5 +581,24 @@ impl Trainer {
             ckpt.seed.wrapping_add(ckpt.updates.wrapping_mul(1000)),
         ))?;
         Ok(t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 27: with c = 1e-300 every Gamma sample is 0 and the draw
+    /// retried for ever; now it gives up. At c = 0.01 draws succeed.
+    #[test]
+    fn a_preference_draw_that_cannot_succeed_gives_up() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut w = [0f32; 2];
+        let err = sample_preference(1e-300, &mut rng, &mut w).unwrap_err();
+        assert!(err.to_string().contains("100 draws"), "{err}");
+        for _ in 0..10_000 {
+            sample_preference(0.01, &mut rng, &mut w).unwrap();
+            assert!((w[0] + w[1] - 1.0).abs() < 1e-6, "{w:?}");
+        }
     }
 }

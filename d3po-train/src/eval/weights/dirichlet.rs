@@ -18,18 +18,26 @@ pub fn dirichlet_weights(
 ) -> Result<Vec<Vec<f64>>, MetricError> {
     check_dim_count(dim, count)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    Ok((0..count).map(|_| sample(&mut rng, dim)).collect())
+    (0..count)
+        .map(|_| {
+            sample(&mut rng, dim).ok_or_else(|| {
+                MetricError::InvalidArgument("Dirichlet(1): 100 draws of only zeros".into())
+            })
+        })
+        .collect()
 }
 
-/// One Dirichlet(1) vector.
-pub(crate) fn sample(rng: &mut ChaCha8Rng, dim: usize) -> Vec<f64> {
-    loop {
+/// One Dirichlet(1) vector; `None` if 100 draws in a row were all 0 (the
+/// sum is 0 only if every Exp(1) draw is exactly 0: probability ~0, but a
+/// loop without a bound is one a broken generator never leaves).
+fn sample(rng: &mut ChaCha8Rng, dim: usize) -> Option<Vec<f64>> {
+    for _ in 0..100 {
         let mut w: Vec<f64> = (0..dim).map(|_| Exp1.sample(rng)).collect();
         let sum: f64 = w.iter().sum();
-        // The sum is 0 only if every draw is exactly 0 (probability ~0).
         if sum > 0.0 {
             w.iter_mut().for_each(|x| *x /= sum);
-            return w;
+            return Some(w);
         }
     }
+    None
 }
