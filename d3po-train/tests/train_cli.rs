@@ -262,6 +262,11 @@ fn bad_hyper_parameters_are_named() {
         ("pref_concentration=1e-300", "pref_concentration = 1e-300"),
         ("pref_concentration=1e-10", "pref_concentration"),
         ("pref_concentration=1e300", "pref_concentration"),
+        // Positive f64s that the model file's f32 makes 0 or ∞: they
+        // passed and failed at the first export.
+        ("clip_norm=1e-320", "clip_norm = 1e-320"),
+        ("clip_norm=1e300", "clip_norm"),
+        ("log_std_init=1e39", "log_std_init"),
     ] {
         let out = bin()
             .args([

@@ -434,3 +434,119 @@ fn a_resumed_run_keeps_the_first_of_tied_evaluations_as_best() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+/// Issue 27: `"best": null` put into a run's checkpoint after its
+/// evaluations was accepted; the resume deleted best.d3po (saying
+/// "best.d3po restored") and the next evaluation, however bad, became the
+/// best. The log's committed evaluations give it away (with `eval_every`
+/// 512 and with 0, where only the last update is evaluated): refused, and
+/// nothing in the directory changes.
+#[test]
+fn a_checkpoint_that_lost_its_best_is_refused() {
+    for every in ["512", "0"] {
+        let out =
+            std::env::temp_dir().join(format!("d3po-lost-best-{every}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&out);
+        let run = bin()
+            .args(["train", "--env", ENV, "--steps", "1024", "--quiet", "--out"])
+            .arg(&out)
+            .args([
+                "--set",
+                &format!("eval_every={every}"),
+                "--set",
+                "eval_prefs=2",
+            ])
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let path = out.join("checkpoint.json");
+        let mut ckpt: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        assert!(ckpt["best"].is_object());
+        ckpt["best"] = Value::Null;
+        std::fs::write(&path, serde_json::to_vec(&ckpt).unwrap()).unwrap();
+        let before: Vec<_> = [
+            "best.d3po",
+            "metrics.jsonl",
+            "config.json",
+            "checkpoint.json",
+        ]
+        .iter()
+        .map(|f| std::fs::read(out.join(f)).unwrap())
+        .collect();
+        let resumed = bin()
+            .args(["train", "--env", ENV, "--steps", "2048", "--resume"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&resumed.stderr);
+        assert_eq!(resumed.status.code(), Some(1), "eval_every={every}: {err}");
+        assert!(
+            err.contains("no best evaluation") && err.contains("update 2"),
+            "{err}"
+        );
+        let after: Vec<_> = [
+            "best.d3po",
+            "metrics.jsonl",
+            "config.json",
+            "checkpoint.json",
+        ]
+        .iter()
+        .map(|f| std::fs::read(out.join(f)).unwrap())
+        .collect();
+        assert!(
+            before == after,
+            "eval_every={every}: the run directory changed"
+        );
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
+
+/// A checkpoint that has committed no evaluation yet, and a best.d3po left
+/// by an evaluation it did not commit: the resume removes the file and says
+/// "removed" (it said "best.d3po restored").
+#[test]
+fn resume_says_when_it_removes_an_uncommitted_best() {
+    use d3po_train::algo::trainer::{RunSpec, Trainer};
+    use d3po_train::algo::{Config, Preset};
+    let out = std::env::temp_dir().join(format!("d3po-uncommitted-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).unwrap();
+    let cfg = Config {
+        eval_prefs: PREFS,
+        ..Config::for_env(Preset::Paper, ENV)
+    };
+    let run = RunSpec {
+        env_id: ENV.into(),
+        env_options: Default::default(),
+        total_steps: 1024,
+        seed: SEED,
+    };
+    let mut t = Trainer::new(cfg, run).unwrap();
+    let line = t.iterate().unwrap();
+    let ckpt = serde_json::to_vec(&t.checkpoint(&[])).unwrap();
+    std::fs::write(out.join("checkpoint.json"), ckpt).unwrap();
+    let mut log = serde_json::to_vec(&line).unwrap();
+    log.push(b'\n');
+    std::fs::write(out.join("metrics.jsonl"), log).unwrap();
+    std::fs::write(out.join("best.d3po"), t.export().unwrap()).unwrap();
+    let resumed = bin()
+        .args(["train", "--env", ENV, "--steps", "1024", "--resume"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&resumed.stderr);
+    assert!(resumed.status.success(), "{err}");
+    assert!(
+        err.contains("best.d3po of an uncommitted evaluation removed") && !err.contains("restored"),
+        "{err}"
+    );
+    // The final evaluation of update 2 is the run's first committed one.
+    let ckpt: Value =
+        serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
+    assert_eq!(ckpt["best"]["update"], 2);
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -314,6 +314,21 @@ impl Config {
             );
         }
         ensure!(self.log_std_init.is_finite(), "log_std_init must be finite");
+        // The model file stores these as f32: 1e-320 would be a clip of 0
+        // and 1e39 an infinity, both refused at the first export.
+        let f32_range = f32::MIN_POSITIVE as f64..=f32::MAX as f64;
+        ensure!(
+            f32_range.contains(&self.clip_norm),
+            "clip_norm = {:?} is outside [{:e}, {:e}]: the model file stores it as an f32",
+            self.clip_norm,
+            f32_range.start(),
+            f32_range.end()
+        );
+        ensure!(
+            self.log_std_init.abs() <= f32::MAX as f64,
+            "log_std_init = {:?} is beyond the f32 the model file stores it as",
+            self.log_std_init
+        );
         if self.hidden.is_empty() || self.hidden.len() > d3po_infer::limits::MAX_HIDDEN_LAYERS {
             bail!(
                 "hidden must list 1..={} layer widths, got {:?}",

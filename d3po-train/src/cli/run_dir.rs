@@ -70,37 +70,72 @@ pub struct LogCut {
 /// resumed run redoes, a malformed or partial line). Rewrites the file
 /// atomically if anything is dropped; a missing file is an empty log.
 pub fn cut_log(path: &Path, updates: u64) -> anyhow::Result<LogCut> {
-    let text = match std::fs::read(path) {
-        Ok(t) => t,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
-        Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
-    };
-    let (mut keep, mut kept_lines, mut last) = (0, 0, 0u64);
-    for line in text.split_inclusive(|&b| b == b'\n') {
-        if !line.ends_with(b"\n") {
-            break; // unterminated: a write cut short
-        }
-        let update = serde_json::from_slice::<serde_json::Value>(line)
-            .ok()
-            .and_then(|v| v.get("update").and_then(|u| u.as_u64()));
-        match update {
-            Some(u) if u > last && u <= updates => {
-                (keep, kept_lines, last) = (keep + line.len(), kept_lines + 1, u);
-            }
-            _ => break,
-        }
-    }
-    let rest = &text[keep..];
+    let text = read_log(path)?;
+    let committed = Committed::of(&text, updates);
+    let rest = &text[committed.bytes..];
     let partial_bytes = rest.len() - rest.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
     let cut = LogCut {
-        kept_lines,
+        kept_lines: committed.lines,
         dropped_lines: rest.iter().filter(|&&b| b == b'\n').count(),
         partial_bytes,
     };
-    if keep < text.len() {
-        write_atomic(path, &text[..keep])?;
+    if committed.bytes < text.len() {
+        write_atomic(path, &text[..committed.bytes])?;
     }
     Ok(cut)
+}
+
+/// The first update in the part of the log at `path` that [`cut_log`]
+/// keeps for `updates` whose line carries a finite `eval_hv` (a NaN or
+/// infinite HV is logged as `null`): an evaluation the checkpoint of
+/// `updates` has committed, so it must hold a best.
+pub fn first_evaluation(path: &Path, updates: u64) -> anyhow::Result<Option<u64>> {
+    Ok(Committed::of(&read_log(path)?, updates).first_evaluation)
+}
+
+fn read_log(path: &Path) -> anyhow::Result<Vec<u8>> {
+    match std::fs::read(path) {
+        Ok(t) => Ok(t),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Vec::new()),
+        Err(e) => Err(e).with_context(|| format!("reading {}", path.display())),
+    }
+}
+
+/// The committed prefix of a log (see [`cut_log`]).
+struct Committed {
+    bytes: usize,
+    lines: usize,
+    first_evaluation: Option<u64>,
+}
+
+impl Committed {
+    fn of(text: &[u8], updates: u64) -> Self {
+        let mut c = Committed {
+            bytes: 0,
+            lines: 0,
+            first_evaluation: None,
+        };
+        let mut last = 0u64;
+        for line in text.split_inclusive(|&b| b == b'\n') {
+            if !line.ends_with(b"\n") {
+                break; // unterminated: a write cut short
+            }
+            let Ok(v) = serde_json::from_slice::<serde_json::Value>(line) else {
+                break;
+            };
+            match v.get("update").and_then(|u| u.as_u64()) {
+                Some(u) if u > last && u <= updates => {
+                    (c.bytes, c.lines, last) = (c.bytes + line.len(), c.lines + 1, u);
+                    let evaluated = v.get("eval_hv").and_then(|h| h.as_f64()).is_some();
+                    if evaluated && c.first_evaluation.is_none() {
+                        c.first_evaluation = Some(u);
+                    }
+                }
+                _ => break,
+            }
+        }
+        c
+    }
 }
 
 /// `metrics.jsonl`, opened for appending; one `write` per line.
@@ -194,6 +229,25 @@ mod tests {
             std::fs::read_to_string(&log).unwrap(),
             "{\"update\":1}\n{\"update\":2}\n"
         );
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn the_first_committed_evaluation_is_found() {
+        let d = dir("evaluated");
+        let log = d.join("metrics.jsonl");
+        assert_eq!(first_evaluation(&log, 5).unwrap(), None, "no log");
+        std::fs::write(
+            &log,
+            "{\"update\":1,\"eval_hv\":null}\n{\"update\":2,\"eval_hv\":3.5}\n{\"update\":3}\n",
+        )
+        .unwrap();
+        assert_eq!(
+            first_evaluation(&log, 1).unwrap(),
+            None,
+            "a null HV is no best"
+        );
+        assert_eq!(first_evaluation(&log, 3).unwrap(), Some(2));
         let _ = std::fs::remove_dir_all(&d);
     }
 

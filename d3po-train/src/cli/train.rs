@@ -19,7 +19,8 @@
 //! and holds the best evaluation (value, metric, protocol, model). On
 //! `--resume` the log is cut back to the checkpoint's last update (the lines
 //! after it are of updates the resumed run redoes; a partial line is
-//! dropped), `best.d3po` is restored from the checkpoint, stale `*.tmp`
+//! dropped; a checkpoint without a best whose log has a committed evaluation
+//! is refused first), `best.d3po` is restored from the checkpoint, stale `*.tmp`
 //! files are removed, and afterwards `best.d3po` is replaced only by a
 //! strictly better evaluation. Every file is written through a temporary and
 //! a rename. Why this order and not marked lines: [`super::run_dir`].
@@ -238,6 +239,22 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             let options = ckpt.env_options.clone();
             let mut t = Trainer::resume(ckpt)?;
             t.run.total_steps = args.steps; // annealing follows the new total
+            let out = args.out.clone().unwrap_or_else(|| dir.clone());
+            // A committed evaluation always commits a best with it (the
+            // first finite HV is better than none): a checkpoint without one
+            // after it is damaged, and resuming it would drop best.d3po and
+            // let the next evaluation, however bad, replace it.
+            if t.best.is_none()
+                && let Some(u) = run_dir::first_evaluation(&out.join("metrics.jsonl"), t.updates)?
+            {
+                bail!(
+                    "{}: the checkpoint (update {}) has no best evaluation, but metrics.jsonl \
+                     shows the evaluation of update {u} committed: the checkpoint was damaged \
+                     or edited; nothing was changed",
+                    dir.join("checkpoint.json").display(),
+                    t.updates
+                );
+            }
             if !args.quiet {
                 eprintln!(
                     "resuming {} at step {} (update {})",
@@ -246,7 +263,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                     t.updates
                 );
             }
-            (t, args.out.clone().unwrap_or_else(|| dir.clone()), options)
+            (t, out, options)
         }
         None => {
             let cfg = resolve_config(
@@ -303,8 +320,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             );
         }
         let cut = run_dir::cut_log(&log_path, trainer.updates)?;
-        let restored = restore_best(&best_path, trainer.best.as_ref())?;
-        if !args.quiet && (cut.dropped_lines > 0 || cut.partial_bytes > 0 || stale > 0 || restored)
+        let best = restore_best(&best_path, trainer.best.as_ref())?;
+        if !args.quiet
+            && (cut.dropped_lines > 0 || cut.partial_bytes > 0 || stale > 0 || best.is_some())
         {
             eprintln!(
                 "run directory brought back to the checkpoint: {} log lines after update {} \
@@ -312,7 +330,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                 cut.dropped_lines,
                 trainer.updates,
                 cut.partial_bytes,
-                if restored { ", best.d3po restored" } else { "" }
+                best.map_or(String::new(), |b| format!(", {b}"))
             );
         }
     } else {
@@ -498,20 +516,20 @@ impl RunOutput<EvalReport> for RunDir {
 }
 
 /// Makes `path` (best.d3po) hold `best`'s model, or not exist without one;
-/// returns whether anything changed.
-fn restore_best(path: &Path, best: Option<&BestEval>) -> anyhow::Result<bool> {
+/// says what it changed, if anything.
+fn restore_best(path: &Path, best: Option<&BestEval>) -> anyhow::Result<Option<&'static str>> {
     let current = match std::fs::read(path) {
         Ok(bytes) => Some(bytes),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
         Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
     };
     match (best, current) {
-        (Some(b), Some(c)) if c == b.model => Ok(false),
-        (Some(b), _) => write_atomic(path, &b.model).map(|()| true),
+        (Some(b), Some(c)) if c == b.model => Ok(None),
+        (Some(b), _) => write_atomic(path, &b.model).map(|()| Some("best.d3po restored")),
         (None, Some(_)) => std::fs::remove_file(path)
             .with_context(|| format!("removing {}", path.display()))
-            .map(|()| true),
-        (None, None) => Ok(false),
+            .map(|()| Some("best.d3po of an uncommitted evaluation removed")),
+        (None, None) => Ok(None),
     }
 }
 
