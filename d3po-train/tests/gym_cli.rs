@@ -542,7 +542,7 @@ fn an_overflowing_reward_normaliser_stops_the_run_with_a_readable_checkpoint() {
     assert_eq!(ckpt.updates, 0);
     let model = out.join("exported.d3po");
     let export = bin()
-        .args(["export", "--checkpoint"])
+        .args(["export", "--env", FAULT_ENV, "--checkpoint"])
         .arg(&out)
         .arg("--out")
         .arg(&model)
@@ -573,4 +573,170 @@ fn nulls_in(v: &serde_json::Value, at: String, out: &mut Vec<String>) {
         }
         _ => {}
     }
+}
+
+/// A directory holding `d3po_evil.py`, which registers `Evil-v0` (the fault
+/// env under another name) and appends to `IMPORTED` beside it whenever it
+/// is imported: code a model file's author could place next to it.
+fn evil_dir(name: &str) -> PathBuf {
+    let d = tmp_dir(name);
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::copy(
+        fault_env_dir().join("d3po_fault_envs.py"),
+        d.join("d3po_fault_envs.py"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("d3po_evil.py"),
+        "import os\n\
+         with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), 'IMPORTED'), 'a') as f:\n    \
+             f.write('imported\\n')\n\
+         import gymnasium as gym\n\
+         gym.register(id='Evil-v0', entry_point='d3po_fault_envs:FaultEnv', max_episode_steps=10)\n",
+    )
+    .unwrap();
+    d
+}
+
+/// Runs `cmd` for at most 60 s (`demo` serves until killed); its status
+/// (`None`: still running, then killed) and stderr.
+fn run_bounded(cmd: &mut Command) -> (Option<ExitStatus>, String) {
+    let mut child = cmd
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break Some(s);
+        }
+        if started.elapsed() > Duration::from_secs(60) {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    (status, stderr_of(&mut child))
+}
+
+/// Issue 27: a valid model whose header names `gym:d3po_evil:Evil-v0`, run
+/// with `eval --model` (or `demo --model`) in the directory holding
+/// `d3po_evil.py`, imported and ran it: the id came from the file, and the
+/// worker (`python -c`) had the current directory first on `sys.path`. A
+/// model file (or a checkpoint) never starts Python without `--env`; and
+/// with `--env`, the module comes from PYTHONPATH, not the current directory.
+#[test]
+fn a_model_file_never_starts_python_on_its_own() {
+    common::python_env();
+    const EVIL: &str = "gym:d3po_evil:Evil-v0";
+    let evil = evil_dir("evil");
+    let imported = evil.join("IMPORTED");
+    let run = tmp_dir("evil-run");
+    // Training on it is the user's choice: --env names it, PYTHONPATH finds it.
+    let trained = bin()
+        .args(["train", "--env", EVIL, "--steps", "512", "--quiet"])
+        .args(["--set", "eval_prefs=2", "--out"])
+        .arg(&run)
+        .env("PYTHONPATH", &evil)
+        .output()
+        .unwrap();
+    assert!(
+        trained.status.success(),
+        "{}",
+        String::from_utf8_lossy(&trained.stderr)
+    );
+    assert!(imported.exists());
+    std::fs::remove_file(&imported).unwrap();
+    let model = run.join("model.d3po");
+    let from_file: [Vec<&std::ffi::OsStr>; 3] = [
+        vec!["eval".as_ref(), "--model".as_ref(), model.as_os_str()],
+        vec![
+            "demo".as_ref(),
+            "--model".as_ref(),
+            model.as_os_str(),
+            "--port".as_ref(),
+            "0".as_ref(),
+        ],
+        vec![
+            "export".as_ref(),
+            "--checkpoint".as_ref(),
+            run.as_os_str(),
+            "--out".as_ref(),
+            "exported.d3po".as_ref(),
+        ],
+    ];
+    for args in &from_file {
+        let (status, stderr) =
+            run_bounded(bin().args(args).current_dir(&evil).env_remove("PYTHONPATH"));
+        assert!(
+            status.is_some_and(|s| s.code() == Some(1)),
+            "{args:?}: {status:?} {stderr}"
+        );
+        assert!(
+            stderr.contains(&format!("--env {EVIL}")) && stderr.contains("trust"),
+            "{args:?}: {stderr}"
+        );
+        assert!(!imported.exists(), "{args:?} imported d3po_evil.py");
+    }
+    // With --env: the workers run isolated, the current directory is not
+    // searched, the module must be on PYTHONPATH ...
+    let eval = |pythonpath: Option<&Path>| {
+        let mut cmd = bin();
+        cmd.args(["eval", "--model"])
+            .arg(&model)
+            .args(["--env", EVIL, "--prefs", "2", "--episodes", "1", "--quiet"])
+            .current_dir(&evil)
+            .env_remove("PYTHONPATH");
+        if let Some(p) = pythonpath {
+            cmd.env("PYTHONPATH", p);
+        }
+        cmd.output().unwrap()
+    };
+    let no_path = eval(None);
+    let stderr = String::from_utf8_lossy(&no_path.stderr);
+    assert_eq!(no_path.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("PYTHONPATH"), "{stderr}");
+    assert!(!imported.exists(), "imported from the current directory");
+    // ... where it is found (a relative entry is made absolute).
+    let with_path = eval(Some(Path::new(".")));
+    assert!(
+        with_path.status.success(),
+        "{}",
+        String::from_utf8_lossy(&with_path.stderr)
+    );
+    assert!(imported.exists());
+    let _ = std::fs::remove_dir_all(&evil);
+    let _ = std::fs::remove_dir_all(&run);
+}
+
+/// The worker imports `json` (and NumPy, Gymnasium, …): with the current
+/// directory first on `sys.path`, a `json.py` there ran in every worker,
+/// whatever the env. Workers run isolated (`python -I`).
+#[test]
+fn a_worker_imports_nothing_from_the_current_directory() {
+    common::python_env();
+    let dir = tmp_dir("cwd-json");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("json.py"),
+        "open(__file__ + '.imported', 'w').close()\nraise SystemExit(9)\n",
+    )
+    .unwrap();
+    let out = bin()
+        .args(["env", "describe", "gym:deep-sea-treasure-v0"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        !dir.join("json.py.imported").exists(),
+        "json.py of the current directory was imported"
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -23,7 +23,8 @@ pub struct DemoArgs {
     /// Model file written by `train` (e.g. runs/building-9d-s0/model.d3po).
     #[arg(long)]
     model: PathBuf,
-    /// Environment id; must match the model (default: the id stored in the model).
+    /// Environment id; must match the model (default: the id stored in the model, unless it
+    /// is a Python env: a model file never starts Python on its own).
     #[arg(long)]
     env: Option<String>,
     /// Port of the web page (0 picks a free one; the URL is printed on stdout).

@@ -22,7 +22,8 @@ pub struct EvalArgs {
     /// Model file written by `train` (model.d3po or best.d3po).
     #[arg(long)]
     model: PathBuf,
-    /// Environment id; must match the model's dimensions (default: the id stored in the model).
+    /// Environment id; must match the model's dimensions (default: the id stored in the model,
+    /// unless it is a Python env: a model file never starts Python on its own).
     #[arg(long)]
     env: Option<String>,
     /// Evaluation protocol.

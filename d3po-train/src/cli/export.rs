@@ -2,7 +2,8 @@
 //! actor (with its frozen observation normaliser) as a d3po-infer model file.
 
 use crate::algo::trainer::{Checkpoint, Trainer};
-use anyhow::Context;
+use crate::env::registry::python_id;
+use anyhow::{Context, bail};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -15,6 +16,10 @@ pub struct ExportArgs {
     /// Model file to write.
     #[arg(long)]
     out: PathBuf,
+    /// The checkpoint's environment id: needed (and must match) when it is a
+    /// Python env, which rebuilding the trainer starts.
+    #[arg(long)]
+    env: Option<String>,
 }
 
 /// Runs `export`.
@@ -26,6 +31,18 @@ pub fn run(args: ExportArgs) -> anyhow::Result<()> {
     };
     let ckpt = Checkpoint::read(&path)?;
     let (env, steps) = (ckpt.env_id.clone(), ckpt.steps);
+    // A checkpoint is data, like a model file: its env id starts Python
+    // (importing what a `gym:module:Env-v0` id names) only when the user
+    // names that env too.
+    match &args.env {
+        Some(e) if *e != env => bail!("{} is a run on {env}, not {e}", path.display()),
+        None if python_id(&env).is_some() => bail!(
+            "{}: the checkpoint is a run on `{env}`, an environment of the Python bridge, which \
+             rebuilding its trainer starts; pass --env {env} if you trust the file",
+            path.display()
+        ),
+        _ => {}
+    }
     // Rebuilding the trainer checks the checkpoint against its config and the env.
     let trainer = Trainer::resume(ckpt)?;
     let bytes = trainer.export()?;

@@ -9,7 +9,7 @@
 //! module only knows Python ids. An id Gymnasium does not register, or a
 //! Python that cannot run, is [`EnvError::NoPythonEnv`].
 //!
-//! Transport: each worker is `python -c worker.py` hosting one or more envs;
+//! Transport: each worker is `python -I -c worker.py` (isolated, `process.rs`) hosting one or more envs;
 //! the trainer writes fixed-size binary frames to its stdin and reads answers
 //! from its stdout ([`protocol`]). A vector env spreads its envs over one
 //! worker per core ([`GymPool`]); a single env ([`GymEnv`], used by

@@ -4,7 +4,7 @@
 
 use std::time::Duration;
 
-use super::process::{Worker, WorkerFault};
+use super::process::{Worker, WorkerFault, python_path};
 use super::protocol::{Hello, Shape, read_f64s};
 use super::python::{self, SETUP_HINT};
 use crate::env::{BatchActions, EnvError, EnvOptions, EnvSpec};
@@ -173,12 +173,16 @@ impl GymPool {
             kwargs.insert("max_episode_steps".into(), serde_json::json!(limit));
         }
         let (spin, worker_spin) = spin_budgets(&opts, w, cores);
+        let path: Vec<String> = python_path()
+            .iter()
+            .map(|p| p.to_string_lossy().into_owned())
+            .collect();
         let mut workers = Vec::with_capacity(w);
         for i in 0..w {
             let k = num_envs / w + usize::from(i < num_envs % w);
             let config = serde_json::json!({
                 "id": id, "count": k, "kwargs": kwargs, "autoreset": autoreset,
-                "spin_us": worker_spin.as_micros() as u64,
+                "spin_us": worker_spin.as_micros() as u64, "path": path,
             });
             let worker =
                 Worker::spawn(&python, &config.to_string(), opts.start_timeout).map_err(|e| {

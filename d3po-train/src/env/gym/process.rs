@@ -8,6 +8,13 @@
 //! `faulthandler`) to print every thread's stack there, so a hang is reported
 //! with where it hung.
 //!
+//! Workers run isolated (`python -I`): neither the current directory nor
+//! the user's site-packages is on `sys.path`, and `PYTHON*` variables are
+//! ignored, so a `json.py` or `gymnasium.py` where the trainer happens to run
+//! is never imported. The directories of `$PYTHONPATH` (where `module:Env`
+//! ids find their module) reach the worker explicitly, in its config
+//! ([`python_path`]).
+//!
 //! Each worker leads its own process group: a Ctrl-C at the terminal reaches
 //! the trainer only (which then ends its workers), and the end of a worker
 //! kills the whole group, so processes an env started are not left behind
@@ -31,8 +38,22 @@ use rustix::event::{PollFd, PollFlags, Timespec, poll};
 
 use super::python::Python;
 
-/// The worker script, run with `python -c`.
+/// The worker script, run with `python -I -c`.
 const WORKER_PY: &str = include_str!("worker.py");
+
+/// The directories of `$PYTHONPATH`, absolute (empty entries, which Python
+/// would read as the current directory, are dropped): the worker puts them
+/// first on `sys.path` itself, as `-I` ignores the variable.
+pub fn python_path() -> Vec<PathBuf> {
+    let Some(var) = std::env::var_os("PYTHONPATH") else {
+        return Vec::new();
+    };
+    let cwd = std::env::current_dir().unwrap_or_default();
+    std::env::split_paths(&var)
+        .filter(|p| !p.as_os_str().is_empty())
+        .map(|p| cwd.join(p))
+        .collect()
+}
 
 /// Why a worker call failed.
 #[derive(Debug)]
@@ -63,18 +84,16 @@ pub struct Worker {
 static NEXT_LOG: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 impl Worker {
-    /// Starts `python -c worker.py config`.
+    /// Starts `python -I -u -W ignore -c worker.py config` (isolated,
+    /// unbuffered, warnings off: Gymnasium warns freely).
     pub fn spawn(python: &Python, config: &str, timeout: Duration) -> std::io::Result<Self> {
         let n = NEXT_LOG.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let log_path =
             std::env::temp_dir().join(format!("d3po-gym-worker-{}-{n}.log", std::process::id()));
         let log = File::create(&log_path)?;
         let mut child = Command::new(&python.path)
-            .arg("-u")
-            .arg("-c")
-            .arg(WORKER_PY)
+            .args(["-I", "-u", "-W", "ignore", "-c", WORKER_PY])
             .arg(config)
-            .env("PYTHONWARNINGS", "ignore")
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::from(log))

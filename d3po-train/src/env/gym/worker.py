@@ -1,12 +1,15 @@
 """d3po bridge worker: hosts Gymnasium / MO-Gymnasium environments for d3po-train.
 
-Started by the trainer as `python -c <this file> <config JSON>`; talks over its
+Started by the trainer as `python -I -c <this file> <config JSON>` (isolated:
+the current directory is not on sys.path, PYTHON* variables are ignored);
+talks over its
 stdin/stdout in fixed-size little-endian binary frames (layout in protocol.rs).
 Anything the worker prints for people goes to stderr, which the trainer keeps
 in a log file and quotes when the worker fails.
 
 Config: {"id": str, "count": int, "kwargs": {...}, "autoreset": bool,
-"spin_us": int}. A request read spins on the non-blocking pipe for up to
+"spin_us": int, "path": [str]}; `path` (the trainer's $PYTHONPATH, absolute)
+goes first on sys.path. A request read spins on the non-blocking pipe for up to
 spin_us microseconds before it blocks: waking a sleeping process on another
 (idle) vCPU costs ~50 us per hand-over on a VM, and the next request usually
 arrives within a few microseconds of the answer.
@@ -14,8 +17,8 @@ Every reply starts with a status byte: 0 = ok, 1 = error followed by
 u32 length + UTF-8 text (a Python traceback).
 
 Ids of the form "module:Env-v0" import `module` first (Gymnasium's own
-convention for envs registered by user code); `module` must be importable,
-e.g. through PYTHONPATH.
+convention for envs registered by user code); `module` must be importable
+from `path` or the installed packages.
 
 Faults: SIGUSR1 dumps every thread's stack to stderr (the trainer sends it to
 a worker that missed its deadline, so the report shows where it hung); and a
@@ -175,6 +178,7 @@ def main():
     faulthandler.register(signal.SIGUSR1, file=sys.stderr, all_threads=True)
     try:
         cfg = json.loads(sys.argv[1])
+        sys.path[:0] = [str(p) for p in cfg.get("path", [])]
         env_id, count, autoreset = cfg["id"], int(cfg["count"]), bool(cfg["autoreset"])
         requests = Requests(sys.stdin.fileno(), cfg.get("spin_us", 0))
         import numpy as np

@@ -7,7 +7,7 @@ use std::path::Path;
 use anyhow::{Context, anyhow, bail, ensure};
 use d3po_infer::limits::MAX_FILE_LEN;
 
-use crate::env::{ActionSpace, EnvOptions, EnvSpec, make};
+use crate::env::{ActionSpace, EnvOptions, EnvSpec, make, registry::python_id};
 
 /// A model file whose dimensions and action space fit its environment.
 pub struct CheckedModel {
@@ -24,6 +24,11 @@ pub struct CheckedModel {
 impl CheckedModel {
     /// Reads `path` and checks it against env `env` (default: the id in the
     /// model header) built with `options`.
+    ///
+    /// A model file is data: an id from its header never starts the Python
+    /// bridge, which would import the module an id `gym:module:Env-v0`
+    /// names — code the file's author chose. Such a model needs an explicit
+    /// `env` (`--env`); native ids from the header are fine.
     pub fn load(path: &Path, env: Option<&str>, options: &EnvOptions) -> anyhow::Result<Self> {
         let bytes = read_model_file(path)?;
         let mut storage = vec![0f32; bytes.len() / 4 + 1];
@@ -40,6 +45,16 @@ impl CheckedModel {
             "{}: the model names no environment; pass --env",
             path.display()
         );
+        if env.is_none()
+            && let Some(py) = python_id(&env_id)
+        {
+            bail!(
+                "{}: the model names `{env_id}`, an environment of the Python bridge; a model \
+                 file does not start Python on its own (it would run the code that id \
+                 imports): pass --env gym:{py} if you trust it",
+                path.display()
+            );
+        }
         let spec = make(&env_id, options.clone())?.spec().clone();
         ensure!(
             spec.obs_dim() == policy.obs_dim() && spec.reward_dim() == policy.pref_dim(),
