@@ -740,3 +740,31 @@ fn a_worker_imports_nothing_from_the_current_directory() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Issue 27: a trainer SIGKILLed mid-training (its workers stepping or
+/// waiting for the next request, none hung): each worker saw its pipe close
+/// and returned from `main()` without ending its process group, so the
+/// processes its envs had started outlived the run (8 of 8, 3 runs of 3).
+#[test]
+fn a_trainer_killed_mid_training_leaves_no_orphan() {
+    common::python_env();
+    for run in 0..3 {
+        let out = tmp_dir(&format!("killed-{run}"));
+        let pid_file = tmp_dir(&format!("killed-{run}-children"));
+        let child_option = format!("child_pid_file={}", pid_file.display());
+        let mut child = start_fault_run(&out, "none", &["--option", &child_option], None);
+        let workers = wait_for_updates(&mut child, &out, 1 + run);
+        child.kill().unwrap();
+        child.wait().unwrap();
+        let started = Instant::now();
+        while workers.iter().any(|&pid| process_alive(pid)) {
+            assert!(
+                started.elapsed() < Duration::from_secs(20),
+                "run {run}: workers outlived their trainer"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        assert_env_children_gone(&pid_file);
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}

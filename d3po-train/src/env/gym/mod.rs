@@ -9,8 +9,9 @@
 //! module only knows Python ids. An id Gymnasium does not register, or a
 //! Python that cannot run, is [`EnvError::NoPythonEnv`].
 //!
-//! Transport: each worker is `python -I -c worker.py` (isolated, `process.rs`) hosting one or more envs;
-//! the trainer writes fixed-size binary frames to its stdin and reads answers
+//! Transport: each worker is `python -I -c worker.py` (isolated, see
+//! `process.rs`) hosting one or more envs; the trainer writes fixed-size
+//! binary frames to its stdin and reads answers
 //! from its stdout ([`protocol`]). A vector env spreads its envs over one
 //! worker per core ([`GymPool`]); a single env ([`GymEnv`], used by
 //! evaluation and `env rollout`) has its own worker. No libpython is linked.
@@ -33,7 +34,7 @@
 //! with its traceback (from its stderr log; a hung one is asked for its
 //! stack first) and the env becomes unusable; dropping the env kills and
 //! reaps every worker and its process group; a worker whose trainer died
-//! ends itself (`process.rs`, `worker.py`).
+//! ends itself and its group (`process.rs`, `worker.py`).
 
 mod pool;
 mod process;

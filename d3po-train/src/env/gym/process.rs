@@ -18,8 +18,9 @@
 //! Each worker leads its own process group: a Ctrl-C at the terminal reaches
 //! the trainer only (which then ends its workers), and the end of a worker
 //! kills the whole group, so processes an env started are not left behind
-//! either. A trainer killed outright cannot clean up; the worker notices its
-//! parent is gone and exits (worker.py's watchdog).
+//! either. A trainer killed outright cannot clean up; the worker notices
+//! (its pipe closes, or a watchdog sees its parent change while a step
+//! hangs) and kills its own group (worker.py).
 //!
 //! Reading an answer first spins on a non-blocking read for a short budget
 //! and only then blocks in `poll`. On a VM, waking a process that sleeps on

@@ -21,10 +21,13 @@ convention for envs registered by user code); `module` must be importable
 from `path` or the installed packages.
 
 Faults: SIGUSR1 dumps every thread's stack to stderr (the trainer sends it to
-a worker that missed its deadline, so the report shows where it hung); and a
-watchdog thread ends the worker when the trainer is gone (killed without the
-chance to close the pipe, while the worker was busy in a step that never
-returns), so no orphan outlives it.
+a worker that missed its deadline, so the report shows where it hung). When
+the trainer is gone, nothing will reap what the envs started, so the worker
+ends its whole process group (it leads it; the envs' processes are in it),
+itself included: on end-of-file or a broken pipe (the trainer was killed
+while the worker waited or stepped), and from a watchdog thread when the
+parent changes (killed while the worker is stuck in a step that never
+returns).
 """
 
 import faulthandler
@@ -74,6 +77,13 @@ class Requests:
             got += k
 
 
+def end_group():
+    """SIGKILLs this worker's process group: the worker and whatever its
+    envs started (simulators). Never returns."""
+    os.killpg(os.getpgid(0), signal.SIGKILL)
+    os._exit(3)
+
+
 def exit_when_orphaned(parent, period=0.25):
     """Ends the process once its parent (the trainer) has died: the kernel
     re-parents an orphan, so a changed parent id means the trainer is gone.
@@ -84,10 +94,7 @@ started in the worker's process group."""
     def watch():
         while os.getppid() == parent:
             time.sleep(period)
-        # The whole group: the worker leads it, and processes its envs
-        # started (simulators) are in it too.
-        os.killpg(os.getpgid(0), signal.SIGKILL)
-        os._exit(3)
+        end_group()
 
     threading.Thread(target=watch, name="d3po-orphan-watchdog", daemon=True).start()
 
@@ -250,10 +257,14 @@ def main():
             else:
                 raise ValueError(f"unknown opcode {op!r}")
             out.flush()
-    except EOFError:
-        return 0
+    except (EOFError, BrokenPipeError):
+        # The trainer closed the pipe without "Q" or died: end the group.
+        end_group()
     except Exception:
-        send_error(out, traceback.format_exc())
+        try:
+            send_error(out, traceback.format_exc())
+        except BrokenPipeError:
+            end_group()
         return 1
 
 
