@@ -768,3 +768,36 @@ fn a_trainer_killed_mid_training_leaves_no_orphan() {
         let _ = std::fs::remove_dir_all(&out);
     }
 }
+
+/// Issue 27: a worker that dies while a process its env started still holds
+/// the worker's stdout (inherited) never closes the pipe; the trainer waited
+/// for end-of-file until the full timeout and reported a hang ("printed no
+/// stack"). It notices the worker has exited and reports it as dead, at once.
+#[test]
+fn a_dead_worker_whose_env_child_holds_its_pipe_is_reported_dead() {
+    common::python_env();
+    let out = tmp_dir("exit-child");
+    let pid_file = tmp_dir("exit-child-children");
+    let child_option = format!("child_pid_file={}", pid_file.display());
+    let mut child = start_fault_run(
+        &out,
+        "exit",
+        &["--option", "bridge_timeout=60", "--option", &child_option],
+        None,
+    );
+    wait_for_updates(&mut child, &out, 1);
+    let started = Instant::now();
+    let (status, stderr) = wait_for_exit(&mut child, Duration::from_secs(120));
+    assert!(!status.success());
+    assert!(
+        stderr.contains("died during step") && stderr.contains("exit status: 7"),
+        "{stderr}"
+    );
+    assert!(
+        started.elapsed() < Duration::from_secs(30),
+        "reported after {:?}",
+        started.elapsed()
+    );
+    assert_stopped_after_update_3(&out, &stderr);
+    assert_env_children_gone(&pid_file);
+}

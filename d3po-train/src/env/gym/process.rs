@@ -3,6 +3,10 @@
 //!
 //! The worker's stderr goes to a log file rather than a pipe: Gymnasium warns
 //! freely, and an undrained stderr pipe would eventually block the worker.
+//! A read that waits checks every [`LIVENESS_PERIOD`] that the worker runs:
+//! a process its env started may hold the pipe (worker.py moves the pipes
+//! off the fds children inherit, but an env can still pass them on), so a
+//! dead worker's pipe need not reach end-of-file.
 //! When the worker fails, the log's tail (its traceback) is quoted in the error;
 //! a worker that misses its deadline is first asked (SIGUSR1, Python's
 //! `faulthandler`) to print every thread's stack there, so a hang is reported
@@ -83,6 +87,9 @@ pub struct Worker {
 }
 
 static NEXT_LOG: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// How often a read that waits checks that the worker is alive.
+const LIVENESS_PERIOD: Duration = Duration::from_millis(100);
 
 impl Worker {
     /// Starts `python -I -u -W ignore -c worker.py config` (isolated,
@@ -245,19 +252,31 @@ impl Worker {
         Ok(())
     }
 
-    /// Blocks until the pipe has data (or was closed), at most `left`.
-    fn wait_readable(&self, left: Duration) -> Result<(), WorkerFault> {
+    /// Blocks until the pipe has data (or was closed), at most `left`, and
+    /// checks every [`LIVENESS_PERIOD`] that the worker still runs: a process
+    /// its env started may hold the pipe's write end (inherited), so a dead
+    /// worker's pipe need not close.
+    fn wait_readable(&mut self, left: Duration) -> Result<(), WorkerFault> {
+        if matches!(self.child.try_wait(), Ok(Some(_))) && !self.readable(Duration::ZERO)? {
+            return Err(self.died());
+        }
         if left.is_zero() {
             return Err(WorkerFault::Timeout(self.timeout, self.stacks()));
         }
+        // The caller's next round reads, or sees `left` at zero.
+        self.readable(left.min(LIVENESS_PERIOD)).map(|_| ())
+    }
+
+    /// Whether the pipe has data or was closed within `wait`.
+    fn readable(&self, wait: Duration) -> Result<bool, WorkerFault> {
         let ts = Timespec {
-            tv_sec: left.as_secs() as _,
-            tv_nsec: left.subsec_nanos() as _,
+            tv_sec: wait.as_secs() as _,
+            tv_nsec: wait.subsec_nanos() as _,
         };
         let mut fds = [PollFd::new(&self.stdout, PollFlags::IN)];
         match poll(&mut fds, Some(&ts)) {
-            // Timed out: the caller's next round sees `left` at zero.
-            Ok(_) | Err(rustix::io::Errno::INTR) => Ok(()),
+            Ok(n) => Ok(n > 0),
+            Err(rustix::io::Errno::INTR) => Ok(false),
             Err(e) => Err(WorkerFault::Io(e.into())),
         }
     }

@@ -77,6 +77,20 @@ class Requests:
             got += k
 
 
+def frame_pipes():
+    """The trainer's pipes, moved off fds 0 and 1: a process an env starts
+    inherits fds 0-2, and must neither keep the frame pipe open after this
+    worker dies nor write into it (nor may a C library's printf). Fd 1 then
+    goes to the stderr log, fd 0 to /dev/null. Returns (request fd, answer
+    stream)."""
+    requests, answers = os.dup(0), os.dup(1)  # dup'd fds are not inherited
+    os.dup2(2, 1)
+    null = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(null, 0)
+    os.close(null)
+    return requests, os.fdopen(answers, "wb")
+
+
 def end_group():
     """SIGKILLs this worker's process group: the worker and whatever its
     envs started (simulators). Never returns."""
@@ -178,7 +192,7 @@ def versions():
 
 
 def main():
-    out = sys.stdout.buffer
+    requests_fd, out = frame_pipes()
     # Nothing else may write to the frame pipe: Python-level prints go to stderr.
     sys.stdout = sys.stderr
     exit_when_orphaned(os.getppid())
@@ -187,7 +201,7 @@ def main():
         cfg = json.loads(sys.argv[1])
         sys.path[:0] = [str(p) for p in cfg.get("path", [])]
         env_id, count, autoreset = cfg["id"], int(cfg["count"]), bool(cfg["autoreset"])
-        requests = Requests(sys.stdin.fileno(), cfg.get("spin_us", 0))
+        requests = Requests(requests_fd, cfg.get("spin_us", 0))
         import numpy as np
         import gymnasium as gym
 
