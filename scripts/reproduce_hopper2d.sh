@@ -19,7 +19,7 @@ bin="${D3PO_TRAIN:-target/release/d3po-train}"
 mkdir -p "$out"
 for seed in 0 1 2; do
     ( "$bin" train --env gym:mo-hopper-2obj-v5 --preset "$preset" --steps "$steps" --seed "$seed" \
-        --set eval_every=500000 --option bridge_worker_spin_us=0 "${extra[@]}" --out "$out/seed$seed" --quiet > "$out/seed$seed.log" 2>&1
+        --set eval_every=500000 --option bridge_worker_spin_us=0 "${extra[@]}" --out "$out/seed$seed" --overwrite --quiet > "$out/seed$seed.log" 2>&1
       for protocol in paper authors; do
           "$bin" eval --model "$out/seed$seed/model.d3po" --env gym:mo-hopper-2obj-v5 \
               --protocol "$protocol" --seed "$seed" --out "$out/seed$seed/eval_$protocol.json" \

@@ -14,7 +14,7 @@ for id in gym:mo-hopper-2obj-v5 gym:mo-hopper-v5 gym:mo-ant-2obj-v5 gym:mo-ant-v
           mo-lunar-lander-v3 gym:minecart-v0; do
     dir="$out/${id#gym:}"
     start=$(date +%s.%N)
-    "$bin" train --env "$id" --steps "$steps" --seed 0 --quiet --set eval_prefs=4 --out "$dir" 2> "$dir.log" \
+    "$bin" train --env "$id" --steps "$steps" --seed 0 --quiet --set eval_prefs=4 --out "$dir" --overwrite 2> "$dir.log" \
         || { echo "$id: FAILED (see $dir.log)"; tail -5 "$dir.log"; exit 1; }
     end=$(date +%s.%N)
     summary=$(python3 -c "import json,sys; m=json.load(open('$dir/eval.json'))['metrics']; print(f\"HV {m['hv']['value']:.4g}, EU {m['eu']:.4g}, {m['cardinality']} points\")")

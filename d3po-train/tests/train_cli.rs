@@ -566,3 +566,107 @@ fn an_evaluation_of_too_many_steps_is_refused() {
         "{err}"
     );
 }
+
+/// Issue 27: `train` into a directory holding a finished or resumable run
+/// replaced it without a word (with the default `runs/ENV-sSEED`, a loop
+/// over settings kept only its last run). A directory holding
+/// `checkpoint.json` or `model.d3po` is refused, naming `--resume` and
+/// `--overwrite`, and left as it was; `--overwrite` replaces the run, old
+/// files included; a missing or empty directory, or one with other files
+/// only, is free.
+#[test]
+fn train_refuses_a_directory_holding_a_run_without_overwrite() {
+    let out = tmp_dir("owned");
+    let train = |extra: &[&str]| {
+        bin()
+            .args(["train", "--env", "deep-sea-treasure-v0", "--steps", "512"])
+            .args(["--quiet", "--set", "eval_prefs=2", "--out"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let first = train(&["--set", "eval_every=512"]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert!(out.join("eval_initial.json").is_file());
+    let files = |names: &[&str]| -> Vec<Vec<u8>> {
+        names
+            .iter()
+            .map(|f| std::fs::read(out.join(f)).unwrap())
+            .collect()
+    };
+    let all = [
+        "model.d3po",
+        "checkpoint.json",
+        "metrics.jsonl",
+        "config.json",
+    ];
+    let before = files(&all);
+    for (what, remove) in [("finished", None), ("resumable", Some("model.d3po"))] {
+        if let Some(f) = remove {
+            std::fs::remove_file(out.join(f)).unwrap();
+        }
+        let again = train(&["--seed", "7"]);
+        let err = String::from_utf8_lossy(&again.stderr);
+        assert_eq!(again.status.code(), Some(1), "{what}: {err}");
+        assert!(
+            err.contains("holds a run")
+                && err.contains(&format!("--resume {}", out.display()))
+                && err.contains("--overwrite"),
+            "{what}: {err}"
+        );
+        let kept = if remove.is_some() {
+            &all[1..]
+        } else {
+            &all[..]
+        };
+        assert_eq!(
+            files(kept),
+            before[all.len() - kept.len()..],
+            "{what}: the run changed"
+        );
+    }
+    // Replaced: the old run's files go, eval_initial.json included (this
+    // run does not evaluate its untrained policy); other files stay.
+    let replaced = train(&["--seed", "7", "--overwrite"]);
+    assert!(
+        replaced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&replaced.stderr)
+    );
+    let config: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["seed"], 7);
+    assert!(!out.join("eval_initial.json").exists() && !out.join("model_initial.d3po").exists());
+    assert!(
+        !std::fs::read_to_string(out.join("front.svg"))
+            .unwrap()
+            .contains("untrained")
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    // --overwrite and --resume together make no sense.
+    let both = bin()
+        .args([
+            "train",
+            "--env",
+            "deep-sea-treasure-v0",
+            "--steps",
+            "1024",
+            "--overwrite",
+        ])
+        .arg("--resume")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(both.status.code(), Some(2));
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -44,6 +44,7 @@ def train(
     options: Mapping[str, Any] | None = None,
     config: str | os.PathLike[str] | None = None,
     resume: bool = False,
+    overwrite: bool = False,
     quiet: bool = False,
     **overrides: Any,
 ) -> dict[str, Any]:
@@ -58,6 +59,13 @@ def train(
     hyper-parameters by name (``lr=1e-3, hidden=[64, 64]``), as ``--set``.
     ``options``: env options (``--option``). ``resume=True`` continues the
     run saved in ``out`` up to ``steps`` in total.
+
+    A directory that holds a run (its ``checkpoint.json`` or ``model.d3po``)
+    is refused with :class:`d3po.D3poError` unless ``resume=True`` continues
+    it or ``overwrite=True`` replaces it (``--overwrite``: the old run's
+    files are removed first); a missing or empty directory is fine. So a
+    loop over settings with the default ``out`` cannot silently keep only
+    its last run.
 
     Progress goes to stderr unless ``quiet``. Ctrl-C lets the update under
     way finish, saves the checkpoint and raises KeyboardInterrupt; call again
@@ -81,6 +89,10 @@ def train(
         args += _options(options)
     if resume and (overrides or options or config is not None):
         raise ValueError("resume=True takes the hyper-parameters and env options from the checkpoint; pass none")
+    if resume and overwrite:
+        raise ValueError("resume=True continues the run in `out`, overwrite=True replaces it: pass one")
+    if overwrite:
+        args.append("--overwrite")
     if quiet:
         args.append("--quiet")
     _native.run(args)

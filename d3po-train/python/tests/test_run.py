@@ -165,3 +165,17 @@ def test_release_the_gil_while_training(tmp_path: Path) -> None:
     # A held GIL lets no tick happen during the call (≈ 2 s); released, about
     # one per 10 ms.
     assert len(during) >= 3, (len(during), took)
+
+
+def test_a_directory_holding_a_run_is_refused_unless_resumed_or_overwritten(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    first = d3po.train("deep-sea-treasure-v0", 512, out=out, quiet=True, eval_prefs=2)
+    model = (out / "model.d3po").read_bytes()
+    with pytest.raises(d3po.D3poError, match="holds a run.*--overwrite"):
+        d3po.train("deep-sea-treasure-v0", 512, seed=1, out=out, quiet=True, eval_prefs=2)
+    assert (out / "model.d3po").read_bytes() == model
+    with pytest.raises(ValueError, match="pass one"):
+        d3po.train("deep-sea-treasure-v0", 1024, out=out, resume=True, overwrite=True)
+    again = d3po.train("deep-sea-treasure-v0", 512, seed=1, out=out, quiet=True, overwrite=True, eval_prefs=2)
+    assert json.loads((out / "config.json").read_text())["seed"] == 1
+    assert again["run_dir"] == first["run_dir"] == str(out)

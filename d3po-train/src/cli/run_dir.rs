@@ -23,6 +23,47 @@ use anyhow::Context;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// The files that make a directory hold a run: `checkpoint.json` (a run to
+/// continue) or `model.d3po` (a finished run's result). A new `train`
+/// refuses such a directory unless told to replace it (`--overwrite`); a
+/// missing or empty directory, or one with other files only, is free.
+pub const RUN_MARKERS: [&str; 2] = ["checkpoint.json", "model.d3po"];
+
+/// Every file a run writes, which replacing a run removes first: a file the
+/// new run does not write (`eval_initial.json` without `eval_every`) would
+/// otherwise pass for its own (and be drawn into its `front.svg`).
+pub const RUN_FILES: [&str; 10] = [
+    "config.json",
+    "metrics.jsonl",
+    "checkpoint.json",
+    "model.d3po",
+    "best.d3po",
+    "eval.json",
+    "front.csv",
+    "front.svg",
+    "eval_initial.json",
+    "model_initial.d3po",
+];
+
+/// The first of [`RUN_MARKERS`] in `dir`, if it holds a run.
+pub fn run_in(dir: &Path) -> Option<&'static str> {
+    RUN_MARKERS.into_iter().find(|f| dir.join(f).is_file())
+}
+
+/// Removes the [`RUN_FILES`] of `dir` (and nothing else); returns how many.
+pub fn remove_run(dir: &Path) -> anyhow::Result<usize> {
+    let mut removed = 0;
+    for f in RUN_FILES {
+        let path = dir.join(f);
+        match std::fs::remove_file(&path) {
+            Ok(()) => removed += 1,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(e).with_context(|| format!("removing {}", path.display())),
+        }
+    }
+    Ok(removed)
+}
+
 /// The temporary name of `path` while it is written.
 fn tmp_path(path: &Path) -> PathBuf {
     let mut name = path.file_name().unwrap_or_default().to_os_string();

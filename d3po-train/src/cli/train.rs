@@ -25,6 +25,12 @@
 //! strictly better evaluation. Every file is written through a temporary and
 //! a rename. Why this order and not marked lines: [`super::run_dir`].
 //!
+//! A new run refuses a directory that holds one (`run_dir::RUN_MARKERS`:
+//! `checkpoint.json` or `model.d3po`) unless `--overwrite` says to replace
+//! it: with the default `runs/ENV-sSEED`, a loop over settings would
+//! otherwise keep only its last run. `--overwrite` removes the old run's
+//! files first (`run_dir::RUN_FILES`, nothing else).
+//!
 //! Ctrl-C (or SIGTERM) lets the update under way finish, commits it and
 //! exits with 130, so nothing logged is lost; during an evaluation it cuts
 //! the evaluation short and commits the update before (the resumed run
@@ -107,6 +113,11 @@ pub struct TrainArgs {
     /// (hyper-parameters, seed and env options come from the checkpoint).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["preset", "config", "overrides", "options"])]
     resume: Option<PathBuf>,
+    /// Train into a run directory that holds a run (its checkpoint.json or
+    /// model.d3po), replacing that run's files; without it such a directory
+    /// is refused.
+    #[arg(long, conflicts_with = "resume")]
+    overwrite: bool,
 }
 
 /// Preset (its values for the env) → TOML file → `--set` overrides → validated [`Config`]. A key the
@@ -277,6 +288,16 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                 .out
                 .clone()
                 .unwrap_or_else(|| PathBuf::from(format!("runs/{}-s{}", args.env, args.seed)));
+            if let Some(marker) = run_dir::run_in(&out)
+                && !args.overwrite
+            {
+                bail!(
+                    "{} holds a run ({marker}): continue it with --resume {}, or pass \
+                     --overwrite to replace it with a new one",
+                    out.display(),
+                    out.display()
+                );
+            }
             let run = RunSpec {
                 env_id: args.env.clone(),
                 env_options: options,
@@ -294,6 +315,10 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     // The first files written: where an existing but unwritable directory shows.
     let unwritable = || format!("cannot write to run directory {}", out.display());
     let stale = run_dir::remove_stale_tmp(&out).with_context(unwritable)?;
+    if args.overwrite {
+        // Nothing of the replaced run may pass for the new one's.
+        run_dir::remove_run(&out).with_context(unwritable)?;
+    }
     let resolved = serde_json::json!({ "env": args.env, "options": env_options, "seed": seed, "steps": args.steps, "config": cfg });
     write_atomic(
         &out.join("config.json"),
