@@ -6,9 +6,11 @@
 //!
 //! * **Schedule.** With `eval_every = E > 0` the untrained policy is
 //!   evaluated before the first update ([`RunOutput::initial`]), and an
-//!   update is evaluated once its step count reaches the next multiple of E
-//!   (after a resume: the first multiple above the checkpoint's steps). The
-//!   last update is always evaluated: the final report.
+//!   update is evaluated once its step count reaches the next evaluation
+//!   point: E, 2E, … in turn (each update, when a batch is more than E
+//!   steps), and after a resume the first multiple of E above the
+//!   checkpoint's steps. The last update is always evaluated: the final
+//!   report.
 //! * **Best.** An evaluation becomes the best when its HV is strictly
 //!   greater than the best's, so a tie keeps the earlier model. A NaN or
 //!   infinite HV (an overflowed evaluation) is logged, never the best.
@@ -164,10 +166,6 @@ impl<E: Evaluator, O: RunOutput<E::Report>> RunLoop<E, O> {
 
     pub fn trainer(&self) -> &Trainer {
         &self.trainer
-    }
-
-    pub fn output(&mut self) -> &mut O {
-        &mut self.output
     }
 
     /// Runs to the end or to a stop request (`stop()` is polled between

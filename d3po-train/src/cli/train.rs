@@ -9,21 +9,22 @@
 //! `metrics.jsonl` (one line per update; the evaluated ones, the last
 //! included, carry `eval_hv`/`eval_eu`), `model.d3po` (final), `best.d3po`
 //! (the model of the strictly best finite evaluation HV so far, final
-//! evaluation included; `algo::run`), `eval.json`, `front.csv` and `front.svg` (final evaluation),
-//! `checkpoint.json` (at the start, at every evaluation, at the end, on
-//! Ctrl-C/SIGTERM and when an update or evaluation fails; `--resume DIR`
-//! continues from it), and with `eval_every > 0` also
-//! `eval_initial.json` and `model_initial.d3po` (the untrained policy).
+//! evaluation included; [`crate::algo::run`]), `eval.json`, `front.csv` and
+//! `front.svg` (final evaluation), `checkpoint.json` (at the start, at every
+//! evaluation, at the end, on Ctrl-C/SIGTERM and when an update or
+//! evaluation fails; `--resume DIR` continues from it), and with
+//! `eval_every > 0` also `eval_initial.json` and `model_initial.d3po` (the
+//! untrained policy).
 //!
-//! Resume is exact about these files: the checkpoint is the commit point
-//! and holds the best evaluation (value, metric, protocol, model). On
-//! `--resume` the log is cut back to the checkpoint's last update (the lines
-//! after it are of updates the resumed run redoes; a partial line is
-//! dropped; a checkpoint without a best whose log has a committed evaluation
-//! is refused first), `best.d3po` is restored from the checkpoint, stale `*.tmp`
-//! files are removed, and afterwards `best.d3po` is replaced only by a
-//! strictly better evaluation. Every file is written through a temporary and
-//! a rename. Why this order and not marked lines: [`super::run_dir`].
+//! Resume is exact about these files: the checkpoint is the commit point and
+//! holds the best evaluation (value, metric, protocol, model). On `--resume`
+//! the log is cut back to the checkpoint's last update (the lines after it
+//! are of updates the resumed run redoes; a partial line is dropped; a
+//! checkpoint without a best whose log has a committed evaluation is refused
+//! first), `best.d3po` is restored from the checkpoint, stale `*.tmp` files
+//! are removed, and afterwards `best.d3po` is replaced only by a strictly
+//! better evaluation. Every file is written through a temporary and a
+//! rename. Why this order and not marked lines: [`super::run_dir`].
 //!
 //! A new run refuses a directory that holds one (`run_dir::RUN_MARKERS`:
 //! `checkpoint.json` or `model.d3po`) unless `--overwrite` says to replace
