@@ -512,3 +512,292 @@ fn a_venv_removed_mid_run_is_reported_with_a_checkpoint() {
     assert_eq!(log_lines(&out) as u64, updates, "metrics.jsonl");
     assert!(worker_children(child.id()).is_empty());
 }
+
+/// Issue 27: finite rewards × 1e200 make the reward normaliser's variance
+/// infinite. The run used to go on (every reward normalised to 0), exit 0
+/// and write `"var": [null, null]`, a checkpoint no resume or export reads.
+/// The divergence check covers the normalisers: the run stops at update 1
+/// and the checkpoint it leaves (the start) is finite and exports.
+#[test]
+fn an_overflowing_reward_normaliser_stops_the_run_with_a_readable_checkpoint() {
+    common::python_env();
+    let out = tmp_dir("overflow");
+    let mut child = start_fault_run(&out, "none", &["--option", "reward_scale=1e200"], None);
+    let (status, stderr) = wait_for_exit(&mut child, Duration::from_secs(120));
+    assert!(!status.success(), "the run ended normally: {stderr}");
+    assert!(
+        stderr.contains("training diverged at update 1")
+            && stderr.contains("rewards")
+            && stderr.contains("not finite")
+            && stderr.contains("--resume"),
+        "{stderr}"
+    );
+    let text = std::fs::read_to_string(out.join("checkpoint.json")).unwrap();
+    // No number written as null (`best` is null before the first evaluation).
+    let value: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut nulls = Vec::new();
+    nulls_in(&value, String::new(), &mut nulls);
+    assert_eq!(nulls, ["/best"], "non-finite values written as null");
+    let ckpt = d3po_train::algo::trainer::Checkpoint::from_json(text.as_bytes()).unwrap();
+    assert_eq!(ckpt.updates, 0);
+    let model = out.join("exported.d3po");
+    let export = bin()
+        .args(["export", "--env", FAULT_ENV, "--checkpoint"])
+        .arg(&out)
+        .arg("--out")
+        .arg(&model)
+        .env("PYTHONPATH", fault_env_dir())
+        .output()
+        .unwrap();
+    assert!(
+        export.status.success(),
+        "{}",
+        String::from_utf8_lossy(&export.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// JSON pointers of every `null` in `v`.
+fn nulls_in(v: &serde_json::Value, at: String, out: &mut Vec<String>) {
+    match v {
+        serde_json::Value::Null => out.push(at),
+        serde_json::Value::Array(items) => {
+            for (i, x) in items.iter().enumerate() {
+                nulls_in(x, format!("{at}/{i}"), out);
+            }
+        }
+        serde_json::Value::Object(map) => {
+            for (k, x) in map {
+                nulls_in(x, format!("{at}/{k}"), out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// A directory holding `d3po_evil.py`, which registers `Evil-v0` (the fault
+/// env under another name) and appends to `IMPORTED` beside it whenever it
+/// is imported: code a model file's author could place next to it.
+fn evil_dir(name: &str) -> PathBuf {
+    let d = tmp_dir(name);
+    std::fs::create_dir_all(&d).unwrap();
+    std::fs::copy(
+        fault_env_dir().join("d3po_fault_envs.py"),
+        d.join("d3po_fault_envs.py"),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("d3po_evil.py"),
+        "import os\n\
+         with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), 'IMPORTED'), 'a') as f:\n    \
+             f.write('imported\\n')\n\
+         import gymnasium as gym\n\
+         gym.register(id='Evil-v0', entry_point='d3po_fault_envs:FaultEnv', max_episode_steps=10)\n",
+    )
+    .unwrap();
+    d
+}
+
+/// Runs `cmd` for at most 60 s (`demo` serves until killed); its status
+/// (`None`: still running, then killed) and stderr.
+fn run_bounded(cmd: &mut Command) -> (Option<ExitStatus>, String) {
+    let mut child = cmd
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break Some(s);
+        }
+        if started.elapsed() > Duration::from_secs(60) {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    (status, stderr_of(&mut child))
+}
+
+/// Issue 27: a valid model whose header names `gym:d3po_evil:Evil-v0`, run
+/// with `eval --model` (or `demo --model`) in the directory holding
+/// `d3po_evil.py`, imported and ran it: the id came from the file, and the
+/// worker (`python -c`) had the current directory first on `sys.path`. A
+/// model file (or a checkpoint) never starts Python without `--env`; and
+/// with `--env`, the module comes from PYTHONPATH, not the current directory.
+#[test]
+fn a_model_file_never_starts_python_on_its_own() {
+    common::python_env();
+    const EVIL: &str = "gym:d3po_evil:Evil-v0";
+    let evil = evil_dir("evil");
+    let imported = evil.join("IMPORTED");
+    let run = tmp_dir("evil-run");
+    // Training on it is the user's choice: --env names it, PYTHONPATH finds it.
+    let trained = bin()
+        .args(["train", "--env", EVIL, "--steps", "512", "--quiet"])
+        .args(["--set", "eval_prefs=2", "--out"])
+        .arg(&run)
+        .env("PYTHONPATH", &evil)
+        .output()
+        .unwrap();
+    assert!(
+        trained.status.success(),
+        "{}",
+        String::from_utf8_lossy(&trained.stderr)
+    );
+    assert!(imported.exists());
+    std::fs::remove_file(&imported).unwrap();
+    let model = run.join("model.d3po");
+    let from_file: [Vec<&std::ffi::OsStr>; 3] = [
+        vec!["eval".as_ref(), "--model".as_ref(), model.as_os_str()],
+        vec![
+            "demo".as_ref(),
+            "--model".as_ref(),
+            model.as_os_str(),
+            "--port".as_ref(),
+            "0".as_ref(),
+        ],
+        vec![
+            "export".as_ref(),
+            "--checkpoint".as_ref(),
+            run.as_os_str(),
+            "--out".as_ref(),
+            "exported.d3po".as_ref(),
+        ],
+    ];
+    for args in &from_file {
+        let (status, stderr) =
+            run_bounded(bin().args(args).current_dir(&evil).env_remove("PYTHONPATH"));
+        assert!(
+            status.is_some_and(|s| s.code() == Some(1)),
+            "{args:?}: {status:?} {stderr}"
+        );
+        assert!(
+            stderr.contains(&format!("--env {EVIL}")) && stderr.contains("trust"),
+            "{args:?}: {stderr}"
+        );
+        assert!(!imported.exists(), "{args:?} imported d3po_evil.py");
+    }
+    // With --env: the workers run isolated, the current directory is not
+    // searched, the module must be on PYTHONPATH ...
+    let eval = |pythonpath: Option<&Path>| {
+        let mut cmd = bin();
+        cmd.args(["eval", "--model"])
+            .arg(&model)
+            .args(["--env", EVIL, "--prefs", "2", "--episodes", "1", "--quiet"])
+            .current_dir(&evil)
+            .env_remove("PYTHONPATH");
+        if let Some(p) = pythonpath {
+            cmd.env("PYTHONPATH", p);
+        }
+        cmd.output().unwrap()
+    };
+    let no_path = eval(None);
+    let stderr = String::from_utf8_lossy(&no_path.stderr);
+    assert_eq!(no_path.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("PYTHONPATH"), "{stderr}");
+    assert!(!imported.exists(), "imported from the current directory");
+    // ... where it is found (a relative entry is made absolute).
+    let with_path = eval(Some(Path::new(".")));
+    assert!(
+        with_path.status.success(),
+        "{}",
+        String::from_utf8_lossy(&with_path.stderr)
+    );
+    assert!(imported.exists());
+    let _ = std::fs::remove_dir_all(&evil);
+    let _ = std::fs::remove_dir_all(&run);
+}
+
+/// The worker imports `json` (and NumPy, Gymnasium, …): with the current
+/// directory first on `sys.path`, a `json.py` there ran in every worker,
+/// whatever the env. Workers run isolated (`python -I`).
+#[test]
+fn a_worker_imports_nothing_from_the_current_directory() {
+    common::python_env();
+    let dir = tmp_dir("cwd-json");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("json.py"),
+        "open(__file__ + '.imported', 'w').close()\nraise SystemExit(9)\n",
+    )
+    .unwrap();
+    let out = bin()
+        .args(["env", "describe", "gym:deep-sea-treasure-v0"])
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(
+        !dir.join("json.py.imported").exists(),
+        "json.py of the current directory was imported"
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Issue 27: a trainer SIGKILLed mid-training (its workers stepping or
+/// waiting for the next request, none hung): each worker saw its pipe close
+/// and returned from `main()` without ending its process group, so the
+/// processes its envs had started outlived the run (8 of 8, 3 runs of 3).
+#[test]
+fn a_trainer_killed_mid_training_leaves_no_orphan() {
+    common::python_env();
+    for run in 0..3 {
+        let out = tmp_dir(&format!("killed-{run}"));
+        let pid_file = tmp_dir(&format!("killed-{run}-children"));
+        let child_option = format!("child_pid_file={}", pid_file.display());
+        let mut child = start_fault_run(&out, "none", &["--option", &child_option], None);
+        let workers = wait_for_updates(&mut child, &out, 1 + run);
+        child.kill().unwrap();
+        child.wait().unwrap();
+        let started = Instant::now();
+        while workers.iter().any(|&pid| process_alive(pid)) {
+            assert!(
+                started.elapsed() < Duration::from_secs(20),
+                "run {run}: workers outlived their trainer"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        assert_env_children_gone(&pid_file);
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
+
+/// Issue 27: a worker that dies while a process its env started still holds
+/// the worker's stdout (inherited) never closes the pipe; the trainer waited
+/// for end-of-file until the full timeout and reported a hang ("printed no
+/// stack"). It notices the worker has exited and reports it as dead, at once.
+#[test]
+fn a_dead_worker_whose_env_child_holds_its_pipe_is_reported_dead() {
+    common::python_env();
+    let out = tmp_dir("exit-child");
+    let pid_file = tmp_dir("exit-child-children");
+    let child_option = format!("child_pid_file={}", pid_file.display());
+    let mut child = start_fault_run(
+        &out,
+        "exit",
+        &["--option", "bridge_timeout=60", "--option", &child_option],
+        None,
+    );
+    wait_for_updates(&mut child, &out, 1);
+    let started = Instant::now();
+    let (status, stderr) = wait_for_exit(&mut child, Duration::from_secs(120));
+    assert!(!status.success());
+    assert!(
+        stderr.contains("died during step") && stderr.contains("exit status: 7"),
+        "{stderr}"
+    );
+    assert!(
+        started.elapsed() < Duration::from_secs(30),
+        "reported after {:?}",
+        started.elapsed()
+    );
+    assert_stopped_after_update_3(&out, &stderr);
+    assert_env_children_gone(&pid_file);
+}

@@ -257,6 +257,16 @@ fn bad_hyper_parameters_are_named() {
         ("hidden=[]", "hidden"),
         ("hidden=[8,8,8,8,8]", "hidden"),
         ("hidden=[100000]", "hidden width 100000"),
+        // Issue 27: Gamma(1e-300) samples are all 0 and the Dirichlet draw
+        // retried for ever (1e-10 took 16 s).
+        ("pref_concentration=1e-300", "pref_concentration = 1e-300"),
+        ("pref_concentration=1e-10", "pref_concentration"),
+        ("pref_concentration=1e300", "pref_concentration"),
+        // Positive f64s that the model file's f32 makes 0 or ∞: they
+        // passed and failed at the first export.
+        ("clip_norm=1e-320", "clip_norm = 1e-320"),
+        ("clip_norm=1e300", "clip_norm"),
+        ("log_std_init=1e39", "log_std_init"),
     ] {
         let out = bin()
             .args([
@@ -467,5 +477,196 @@ fn ctrl_c_commits_the_last_update_and_the_run_resumes() {
         String::from_utf8_lossy(&resumed.stderr)
     );
     assert_eq!(lines() as u64, logged + 1, "one more update, none redone");
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Issue 27: SIGTERM during a long evaluation was ignored until the
+/// evaluation ended (49 minutes with `eval_prefs=10000 eval_episodes=1000`).
+/// The untrained policy's evaluation here is 400 × 1000 episodes of 200
+/// steps (8·10⁷ steps, about a minute and a half); SIGTERM two seconds into
+/// it must end the run within seconds, with the start committed.
+#[test]
+fn sigterm_during_a_long_evaluation_stops_the_run_at_once() {
+    let out = tmp_dir("sigterm-eval");
+    let mut child = bin()
+        .args(["train", "--env", "mo-mountaincar-v0", "--steps", "100000"])
+        .args(["--seed", "4", "--quiet", "--out"])
+        .arg(&out)
+        .args(["--set", "eval_every=512", "--set", "eval_prefs=400"])
+        .args(["--set", "eval_episodes=1000"])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !out.join("checkpoint.json").exists() {
+        assert!(
+            started.elapsed().as_secs() < 60,
+            "no checkpoint at the start"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    let sent = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let signalled = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if signalled.elapsed().as_secs() > 15 {
+            let _ = child.kill();
+            panic!("still evaluating 15 s after SIGTERM");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted at step 0"), "{stderr}");
+    let ckpt: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("checkpoint.json")).unwrap()).unwrap();
+    assert_eq!(ckpt["updates"], 0);
+    assert!(
+        !out.join("eval_initial.json").exists(),
+        "an evaluation cut short was written"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// Each factor within its limit, the evaluation they make together is not:
+/// 10 000 preferences × 1000 episodes × 200 steps is refused before training.
+#[test]
+fn an_evaluation_of_too_many_steps_is_refused() {
+    let out = bin()
+        .args([
+            "train",
+            "--env",
+            "mo-mountaincar-v0",
+            "--steps",
+            "512",
+            "--quiet",
+        ])
+        .args([
+            "--set",
+            "eval_prefs=10000",
+            "--set",
+            "eval_episodes=1000",
+            "--out",
+        ])
+        .arg(tmp_dir("eval-work"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("10000 × 1000 × 200") && err.contains("limit of 100000000"),
+        "{err}"
+    );
+}
+
+/// Issue 27: `train` into a directory holding a finished or resumable run
+/// replaced it without a word (with the default `runs/ENV-sSEED`, a loop
+/// over settings kept only its last run). A directory holding
+/// `checkpoint.json` or `model.d3po` is refused, naming `--resume` and
+/// `--overwrite`, and left as it was; `--overwrite` replaces the run, old
+/// files included; a missing or empty directory, or one with other files
+/// only, is free.
+#[test]
+fn train_refuses_a_directory_holding_a_run_without_overwrite() {
+    let out = tmp_dir("owned");
+    let train = |extra: &[&str]| {
+        bin()
+            .args(["train", "--env", "deep-sea-treasure-v0", "--steps", "512"])
+            .args(["--quiet", "--set", "eval_prefs=2", "--out"])
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let first = train(&["--set", "eval_every=512"]);
+    assert!(
+        first.status.success(),
+        "{}",
+        String::from_utf8_lossy(&first.stderr)
+    );
+    assert!(out.join("eval_initial.json").is_file());
+    let files = |names: &[&str]| -> Vec<Vec<u8>> {
+        names
+            .iter()
+            .map(|f| std::fs::read(out.join(f)).unwrap())
+            .collect()
+    };
+    let all = [
+        "model.d3po",
+        "checkpoint.json",
+        "metrics.jsonl",
+        "config.json",
+    ];
+    let before = files(&all);
+    for (what, remove) in [("finished", None), ("resumable", Some("model.d3po"))] {
+        if let Some(f) = remove {
+            std::fs::remove_file(out.join(f)).unwrap();
+        }
+        let again = train(&["--seed", "7"]);
+        let err = String::from_utf8_lossy(&again.stderr);
+        assert_eq!(again.status.code(), Some(1), "{what}: {err}");
+        assert!(
+            err.contains("holds a run")
+                && err.contains(&format!("--resume {}", out.display()))
+                && err.contains("--overwrite"),
+            "{what}: {err}"
+        );
+        let kept = if remove.is_some() {
+            &all[1..]
+        } else {
+            &all[..]
+        };
+        assert_eq!(
+            files(kept),
+            before[all.len() - kept.len()..],
+            "{what}: the run changed"
+        );
+    }
+    // Replaced: the old run's files go, eval_initial.json included (this
+    // run does not evaluate its untrained policy); other files stay.
+    let replaced = train(&["--seed", "7", "--overwrite"]);
+    assert!(
+        replaced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&replaced.stderr)
+    );
+    let config: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("config.json")).unwrap()).unwrap();
+    assert_eq!(config["seed"], 7);
+    assert!(!out.join("eval_initial.json").exists() && !out.join("model_initial.d3po").exists());
+    assert!(
+        !std::fs::read_to_string(out.join("front.svg"))
+            .unwrap()
+            .contains("untrained")
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    // --overwrite and --resume together make no sense.
+    let both = bin()
+        .args([
+            "train",
+            "--env",
+            "deep-sea-treasure-v0",
+            "--steps",
+            "1024",
+            "--overwrite",
+        ])
+        .arg("--resume")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(both.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&out);
 }

@@ -307,6 +307,13 @@ impl Config {
                 "{name} must be positive and finite, got {v}"
             );
         }
+        // ω ~ Dirichlet(c) from Gamma(c) samples, which underflow to 0 below
+        // c ≈ 0.01 (p ≈ 6e-4 there, ≈ 0.5 at 0.001; at 1e-300 always).
+        ensure!(
+            (0.01..=1000.0).contains(&self.pref_concentration),
+            "pref_concentration = {:?} is outside [0.01, 1000]",
+            self.pref_concentration
+        );
         for (name, v) in [("gamma", self.gamma), ("gae_lambda", self.gae_lambda)] {
             ensure!(
                 (0.0..=1.0).contains(&v),
@@ -333,6 +340,21 @@ impl Config {
                 "target_kl must be positive and finite (or null for no early stop), got {kl}"
             );
         }
+        // The model file stores these as f32: 1e-320 would be a clip of 0
+        // and 1e39 an infinity, both refused at the first export.
+        let f32_range = f32::MIN_POSITIVE as f64..=f32::MAX as f64;
+        ensure!(
+            f32_range.contains(&self.clip_norm),
+            "clip_norm = {:?} is outside [{:e}, {:e}]: the model file stores it as an f32",
+            self.clip_norm,
+            f32_range.start(),
+            f32_range.end()
+        );
+        ensure!(
+            self.log_std_init.abs() <= f32::MAX as f64,
+            "log_std_init = {:?} is beyond the f32 the model file stores it as",
+            self.log_std_init
+        );
         if self.hidden.is_empty() || self.hidden.len() > d3po_infer::limits::MAX_HIDDEN_LAYERS {
             bail!(
                 "hidden must list 1..={} layer widths, got {:?}",
@@ -418,6 +440,10 @@ pub mod limits {
     pub const MAX_EVAL_PREFS: usize = 10_000;
     /// Episodes per preference per evaluation (the protocols use 1 and 5).
     pub const MAX_EVAL_EPISODES: usize = 1000;
+    /// Env steps one evaluation may take at most, preferences × episodes ×
+    /// the episode limit (the paper's protocol: 100 × 5 × 1000 = 5·10⁵):
+    /// each factor within its limit could otherwise ask for hours.
+    pub const MAX_EVAL_STEPS: u128 = 100_000_000;
     /// Estimated memory of the rollout and update buffers: 4 GiB.
     pub const MAX_TRAINING_BYTES: u64 = 4 << 30;
 }

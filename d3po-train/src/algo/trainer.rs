@@ -15,7 +15,8 @@ use super::normalize::{RewardNormalizer, RunningMeanStd};
 use super::rows::Rows;
 use super::update::{Learner, UpdateStats};
 use crate::env::{ActionSpace, BatchActions, EnvOptions, EnvSpec, VectorEnv, make};
-use crate::eval::policy_eval::{EvalReport, Protocol, evaluate};
+use crate::eval::MetricError;
+use crate::eval::policy_eval::{EvalReport, EvaluationStopped, Protocol, evaluate_until, step_cap};
 use crate::eval::weights::PreferenceSet;
 use crate::nn::MlpCache;
 use anyhow::{Context, ensure};
@@ -98,6 +99,7 @@ impl Trainer {
             Head::Categorical { .. } => 1,
         };
         cfg.check_memory(obs_dim, d, action_width)?;
+        check_eval_work(&cfg, &spec)?;
         let actor = Actor::new(input, &cfg.hidden, head, cfg.log_std_init as f32, &mut rng)?;
         let critic = Critic::new(input, &cfg.hidden, d, &mut rng)?;
         let roll = Rollout::new(
@@ -330,21 +332,16 @@ impl Trainer {
                 stats.minibatch_mean.diversity_loss
             ]
             .iter()
-            .all(|v| v.is_finite())
-                && self
-                    .learner
-                    .actor
-                    .mlp
-                    .params()
-                    .iter()
-                    .chain(&self.learner.actor.log_std)
-                    .all(|p| p.is_finite()),
-            "training diverged at update {} (non-finite loss or parameters: value loss {}, policy objective {}, diversity {})",
+            .all(|v| v.is_finite()),
+            "training diverged at update {} (non-finite loss: value loss {}, policy objective {}, diversity {})",
             self.updates + 1,
             stats.minibatch_mean.value_loss,
             stats.minibatch_mean.policy_objective,
             stats.minibatch_mean.diversity_loss
         );
+        self.check_state().map_err(|e| {
+            anyhow::anyhow!("training diverged at update {}: {e}", self.updates + 1)
+        })?;
         self.rollout_seconds += (t1 - t0).as_secs_f64();
         self.update_seconds += (t2 - t1).as_secs_f64();
         self.updates += 1;
@@ -370,6 +367,35 @@ impl Trainer {
         })
     }
 
+    /// The state is one a checkpoint can hold and a resume accepts: every
+    /// parameter, Adam moment and normaliser statistic finite — the checks
+    /// [`Checkpoint::check_against`] applies when reading, here against the
+    /// trainer's own shapes. Finite rewards can still overflow a running
+    /// variance (rewards ×1e200); JSON would store the ∞ as `null`.
+    fn check_state(&self) -> anyhow::Result<()> {
+        let l = &self.learner;
+        l.actor
+            .mlp
+            .check(l.actor.mlp.sizes())
+            .map_err(|e| anyhow::anyhow!("actor.mlp.{e}"))?;
+        l.critic
+            .mlp
+            .check(l.critic.mlp.sizes())
+            .map_err(|e| anyhow::anyhow!("critic.mlp.{e}"))?;
+        if let Some(i) = l.actor.log_std.iter().position(|x| !x.is_finite()) {
+            anyhow::bail!("actor.log_std[{i}] = {} is not finite", l.actor.log_std[i]);
+        }
+        for (name, opt, len) in l.optimisers() {
+            opt.check(len).map_err(|e| anyhow::anyhow!("{name}.{e}"))?;
+        }
+        self.obs_rms
+            .check(self.obs_rms.mean.len())
+            .map_err(|e| anyhow::anyhow!("obs_rms.{e}"))?;
+        self.rewards
+            .check_values()
+            .map_err(|e| anyhow::anyhow!("rewards.{e}"))
+    }
+
     /// The current actor as a d3po-infer model file.
     pub fn export(&self) -> anyhow::Result<Vec<u8>> {
         let rms = self.cfg.norm_obs.then_some(&self.obs_rms);
@@ -390,6 +416,19 @@ impl Trainer {
         prefs: usize,
         episodes: usize,
     ) -> anyhow::Result<EvalReport> {
+        self.evaluate_until(protocol, prefs, episodes, &|| false)
+    }
+
+    /// [`evaluate`](Self::evaluate), giving up with [`EvaluationStopped`]
+    /// once `stop()` is true (asked while the weights are computed and
+    /// before every step).
+    pub fn evaluate_until(
+        &self,
+        protocol: &Protocol,
+        prefs: usize,
+        episodes: usize,
+        stop: &dyn Fn() -> bool,
+    ) -> anyhow::Result<EvalReport> {
         let bytes = self.export()?;
         let mut storage = vec![0f32; bytes.len() / 4];
         let mut policy = d3po_infer::Policy::from_bytes_into(&bytes, &mut storage)
@@ -398,37 +437,71 @@ impl Trainer {
             count: prefs,
             seed: 42,
         };
-        let weights = set.generate(self.spec.reward_dim())?;
+        let weights = match set.generate_until(self.spec.reward_dim(), stop) {
+            Err(MetricError::Stopped) => return Err(EvaluationStopped.into()),
+            w => w?,
+        };
         let (id, options) = (self.run.env_id.clone(), self.run.env_options.clone());
-        let mut report = evaluate(
+        let mut report = evaluate_until(
             || Ok(make(&id, options.clone())?),
             &mut policy,
             &weights,
             episodes,
             protocol,
+            stop,
         )?;
         report.preference_set = Some(set);
         Ok(report)
     }
 }
 
+/// Refuses evaluations of more than [`MAX_EVAL_STEPS`] env steps: the
+/// preferences × episodes × the episode limit of `spec` under the run's
+/// protocol (`eval_prefs` 10 000 × `eval_episodes` 1000, each within its
+/// limit, asked mountaincar for 2·10⁹ steps per evaluation).
+///
+/// [`MAX_EVAL_STEPS`]: super::config::limits::MAX_EVAL_STEPS
+fn check_eval_work(cfg: &Config, spec: &EnvSpec) -> anyhow::Result<()> {
+    use super::config::limits::MAX_EVAL_STEPS;
+    let cap = step_cap(&Protocol::paper(0), spec);
+    let steps = cfg.eval_prefs as u128 * cfg.eval_episodes as u128 * cap as u128;
+    ensure!(
+        steps <= MAX_EVAL_STEPS,
+        "eval_prefs × eval_episodes × the episode limit of {} = {} × {} × {cap} = {steps} env \
+         steps per evaluation, above the limit of {MAX_EVAL_STEPS}; lower eval_prefs or \
+         eval_episodes",
+        spec.id,
+        cfg.eval_prefs,
+        cfg.eval_episodes
+    );
+    Ok(())
+}
+
 /// ω ~ Dirichlet(c) (c = 1: uniform on the simplex), via normalised Gammas.
+/// A draw whose Gammas all underflowed to 0 is redrawn, a bounded number of
+/// times: at the smallest concentration the config allows (0.01) a draw
+/// fails with p < 1e-3, so 100 failures in a row mean a broken config.
 fn sample_preference(
     concentration: f64,
     rng: &mut impl Rng,
     out: &mut [f32],
 ) -> anyhow::Result<()> {
+    const DRAWS: usize = 100;
     let gamma = Gamma::new(concentration, 1.0).context("Dirichlet concentration")?;
-    loop {
+    for _ in 0..DRAWS {
         let g: Vec<f64> = out.iter().map(|_| gamma.sample(rng)).collect();
         let sum: f64 = g.iter().sum();
-        if sum > 0.0 {
+        if sum > 0.0 && sum.is_finite() {
             out.iter_mut()
                 .zip(&g)
                 .for_each(|(o, &x)| *o = (x / sum) as f32);
             return Ok(());
         }
     }
+    anyhow::bail!(
+        "no Dirichlet({concentration}) preference in {DRAWS} draws: every Gamma sample \
+         underflowed to 0 (pref_concentration too small)"
+    )
 }
 
 impl Trainer {
@@ -508,5 +581,24 @@ impl Trainer {
             ckpt.seed.wrapping_add(ckpt.updates.wrapping_mul(1000)),
         ))?;
         Ok(t)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Issue 27: with c = 1e-300 every Gamma sample is 0 and the draw
+    /// retried for ever; now it gives up. At c = 0.01 draws succeed.
+    #[test]
+    fn a_preference_draw_that_cannot_succeed_gives_up() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let mut w = [0f32; 2];
+        let err = sample_preference(1e-300, &mut rng, &mut w).unwrap_err();
+        assert!(err.to_string().contains("100 draws"), "{err}");
+        for _ in 0..10_000 {
+            sample_preference(0.01, &mut rng, &mut w).unwrap();
+            assert!((w[0] + w[1] - 1.0).abs() < 1e-6, "{w:?}");
+        }
     }
 }

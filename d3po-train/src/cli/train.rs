@@ -8,34 +8,45 @@
 //! The run directory gets `config.json` (resolved, with the seed and env),
 //! `metrics.jsonl` (one line per update; the evaluated ones, the last
 //! included, carry `eval_hv`/`eval_eu`), `model.d3po` (final), `best.d3po`
-//! (the model of the strictly best evaluation HV so far, final evaluation
-//! included), `eval.json`, `front.csv` and `front.svg` (final evaluation),
-//! `checkpoint.json` (at the start, at every evaluation, at the end, on
-//! Ctrl-C/SIGTERM and when an update or evaluation fails; `--resume DIR`
-//! continues from it), and with `eval_every > 0` also
-//! `eval_initial.json` and `model_initial.d3po` (the untrained policy).
+//! (the model of the strictly best finite evaluation HV so far, final
+//! evaluation included; [`crate::algo::run`]), `eval.json`, `front.csv` and
+//! `front.svg` (final evaluation), `checkpoint.json` (at the start, at every
+//! evaluation, at the end, on Ctrl-C/SIGTERM and when an update or
+//! evaluation fails; `--resume DIR` continues from it), and with
+//! `eval_every > 0` also `eval_initial.json` and `model_initial.d3po` (the
+//! untrained policy).
 //!
-//! Resume is exact about these files: the checkpoint is the commit point
-//! and holds the best evaluation (value, metric, protocol, model). On
-//! `--resume` the log is cut back to the checkpoint's last update (the lines
-//! after it are of updates the resumed run redoes; a partial line is
-//! dropped), `best.d3po` is restored from the checkpoint, stale `*.tmp`
-//! files are removed, and afterwards `best.d3po` is replaced only by a
-//! strictly better evaluation. Every file is written through a temporary and
-//! a rename. Why this order and not marked lines: [`super::run_dir`].
+//! Resume is exact about these files: the checkpoint is the commit point and
+//! holds the best evaluation (value, metric, protocol, model). On `--resume`
+//! the log is cut back to the checkpoint's last update (the lines after it
+//! are of updates the resumed run redoes; a partial line is dropped; a
+//! checkpoint without a best whose log has a committed evaluation is refused
+//! first), `best.d3po` is restored from the checkpoint, stale `*.tmp` files
+//! are removed, and afterwards `best.d3po` is replaced only by a strictly
+//! better evaluation. Every file is written through a temporary and a
+//! rename. Why this order and not marked lines: [`super::run_dir`].
+//!
+//! A new run refuses a directory that holds one (`run_dir::RUN_MARKERS`:
+//! `checkpoint.json` or `model.d3po`) unless `--overwrite` says to replace
+//! it: with the default `runs/ENV-sSEED`, a loop over settings would
+//! otherwise keep only its last run. `--overwrite` removes the old run's
+//! files first (`run_dir::RUN_FILES`, nothing else).
 //!
 //! Ctrl-C (or SIGTERM) lets the update under way finish, commits it and
-//! exits with 130, so nothing logged is lost; a second Ctrl-C exits at once
-//! (the last committed checkpoint stays valid).
+//! exits with 130, so nothing logged is lost; during an evaluation it cuts
+//! the evaluation short and commits the update before (the resumed run
+//! redoes the evaluated one). A second Ctrl-C exits at once (the last
+//! committed checkpoint stays valid).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use crate::algo::checkpoint::{BEST_METRIC, BestEval, Checkpoint, MAX_STEPS};
-use crate::algo::trainer::{RunSpec, Trainer};
+use crate::algo::checkpoint::{BestEval, Checkpoint, MAX_STEPS};
+use crate::algo::run::{End, Evaluation, PolicyEvaluator, RunLoop, RunOutput};
+use crate::algo::trainer::{LogLine, RunSpec, Trainer};
 use crate::algo::{Config, Preset};
 use crate::env::EnvOptions;
-use crate::eval::policy_eval::{EvalReport, Protocol};
+use crate::eval::policy_eval::{EvalReport, EvaluationStopped, Protocol};
 use anyhow::{Context, bail, ensure};
 use clap::{Args, ValueEnum};
 use serde_json::Value;
@@ -103,6 +114,11 @@ pub struct TrainArgs {
     /// (hyper-parameters, seed and env options come from the checkpoint).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["preset", "config", "overrides", "options"])]
     resume: Option<PathBuf>,
+    /// Train into a run directory that holds a run (its checkpoint.json or
+    /// model.d3po), replacing that run's files; without it such a directory
+    /// is refused.
+    #[arg(long, conflicts_with = "resume")]
+    overwrite: bool,
 }
 
 /// Preset (its values for the env) → TOML file → `--set` overrides → validated [`Config`]. A key the
@@ -221,7 +237,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         "--steps {} is above the limit of {MAX_STEPS}",
         args.steps
     );
-    let (mut trainer, out, env_options) = match &args.resume {
+    let (trainer, out, env_options) = match &args.resume {
         Some(dir) => {
             let ckpt = Checkpoint::read(&dir.join("checkpoint.json"))?;
             if ckpt.env_id != args.env {
@@ -235,6 +251,22 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             let options = ckpt.env_options.clone();
             let mut t = Trainer::resume(ckpt)?;
             t.run.total_steps = args.steps; // annealing follows the new total
+            let out = args.out.clone().unwrap_or_else(|| dir.clone());
+            // A committed evaluation always commits a best with it (the
+            // first finite HV is better than none): a checkpoint without one
+            // after it is damaged, and resuming it would drop best.d3po and
+            // let the next evaluation, however bad, replace it.
+            if t.best.is_none()
+                && let Some(u) = run_dir::first_evaluation(&out.join("metrics.jsonl"), t.updates)?
+            {
+                bail!(
+                    "{}: the checkpoint (update {}) has no best evaluation, but metrics.jsonl \
+                     shows the evaluation of update {u} committed: the checkpoint was damaged \
+                     or edited; nothing was changed",
+                    dir.join("checkpoint.json").display(),
+                    t.updates
+                );
+            }
             if !args.quiet {
                 eprintln!(
                     "resuming {} at step {} (update {})",
@@ -243,7 +275,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                     t.updates
                 );
             }
-            (t, args.out.clone().unwrap_or_else(|| dir.clone()), options)
+            (t, out, options)
         }
         None => {
             let cfg = resolve_config(
@@ -257,6 +289,16 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                 .out
                 .clone()
                 .unwrap_or_else(|| PathBuf::from(format!("runs/{}-s{}", args.env, args.seed)));
+            if let Some(marker) = run_dir::run_in(&out)
+                && !args.overwrite
+            {
+                bail!(
+                    "{} holds a run ({marker}): continue it with --resume {}, or pass \
+                     --overwrite to replace it with a new one",
+                    out.display(),
+                    out.display()
+                );
+            }
             let run = RunSpec {
                 env_id: args.env.clone(),
                 env_options: options,
@@ -274,6 +316,10 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     // The first files written: where an existing but unwritable directory shows.
     let unwritable = || format!("cannot write to run directory {}", out.display());
     let stale = run_dir::remove_stale_tmp(&out).with_context(unwritable)?;
+    if args.overwrite {
+        // Nothing of the replaced run may pass for the new one's.
+        run_dir::remove_run(&out).with_context(unwritable)?;
+    }
     let resolved = serde_json::json!({ "env": args.env, "options": env_options, "seed": seed, "steps": args.steps, "config": cfg });
     write_atomic(
         &out.join("config.json"),
@@ -300,8 +346,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             );
         }
         let cut = run_dir::cut_log(&log_path, trainer.updates)?;
-        let restored = restore_best(&best_path, trainer.best.as_ref())?;
-        if !args.quiet && (cut.dropped_lines > 0 || cut.partial_bytes > 0 || stale > 0 || restored)
+        let best = restore_best(&best_path, trainer.best.as_ref())?;
+        if !args.quiet
+            && (cut.dropped_lines > 0 || cut.partial_bytes > 0 || stale > 0 || best.is_some())
         {
             eprintln!(
                 "run directory brought back to the checkpoint: {} log lines after update {} \
@@ -309,16 +356,14 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
                 cut.dropped_lines,
                 trainer.updates,
                 cut.partial_bytes,
-                if restored { ", best.d3po restored" } else { "" }
+                best.map_or(String::new(), |b| format!(", {b}"))
             );
         }
     } else {
         // A new run owns the directory: no best from an earlier run survives.
         restore_best(&best_path, None)?;
     }
-    let mut log = MetricsLog::open(&log_path, args.resume.is_none()).with_context(unwritable)?;
-    let mut next_eval = (trainer.steps / cfg.eval_every.max(1) + 1) * cfg.eval_every;
-    let mut last_print = Instant::now();
+    let log = MetricsLog::open(&log_path, args.resume.is_none()).with_context(unwritable)?;
     if !args.quiet {
         eprintln!(
             "training {} for {} steps (seed {}, {:?} preset, {:?}, batch {}), run dir {}",
@@ -331,143 +376,56 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             out.display()
         );
     }
-    // The state after the last good update: saved if an update fails (a
-    // worker crash, a NaN observation, a diverged loss), so the run can be
-    // resumed and a diverged state is never written. Saved at once too, so a
-    // run killed before its first evaluation can be resumed.
-    let mut last_good = trainer.checkpoint(&env_options);
-    if args.resume.is_none() {
-        save_checkpoint(&out, &last_good)?;
-    }
-    // What a failed update or evaluation (an env worker that died, hung or
-    // raised; a Python that went missing) reports: where the run stopped
-    // and how to continue from the last good state, saved first.
-    let stopped = |e: anyhow::Error, steps: u64, last_good: &Checkpoint| -> anyhow::Error {
-        if let Err(save) = save_checkpoint(&out, last_good) {
-            return e.context(format!(
-                "training stopped at step {steps}; saving the checkpoint failed too: {save:#}"
-            ));
-        }
-        e.context(format!(
-            "training stopped at step {steps}; {} holds the state after update {} (step {}): \
-             continue with --resume {}",
-            out.join("checkpoint.json").display(),
-            last_good.updates,
-            last_good.steps,
-            out.display()
-        ))
+    let output = RunDir {
+        out: out.clone(),
+        log,
+        quiet: args.quiet,
+        total_steps: args.steps,
+        last_print: Instant::now(),
     };
-    if cfg.eval_every > 0 && trainer.updates == 0 {
-        // The untrained policy, the baseline the run should beat.
-        let initial = trainer
-            .evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)
-            .map_err(|e| stopped(e.context("evaluating the untrained policy"), 0, &last_good))?;
-        write_atomic(
-            &out.join("eval_initial.json"),
-            serde_json::to_string_pretty(&initial)?.as_bytes(),
-        )?;
-        // Its model too, so it can be evaluated under any protocol later.
-        write_atomic(&out.join("model_initial.d3po"), &trainer.export()?)?;
-        if !args.quiet {
-            eprintln!(
-                "initial policy: HV {}, EU {}",
-                Num(initial.metrics.hv.value),
-                Num(initial.metrics.eu)
-            );
-        }
-    }
-    // The last update is always evaluated (the final report); its line in
-    // the log carries that evaluation like the periodic ones.
-    let mut final_report = None;
+    let mut run = RunLoop::new(
+        trainer,
+        args.steps,
+        protocol,
+        env_options,
+        PolicyEvaluator,
+        output,
+    );
     let interrupted = StopOnSignals::install()?;
-    while trainer.steps < args.steps {
-        if interrupted.stop_requested() {
-            // Every update so far is logged: commit the last one and stop.
-            save_checkpoint(&out, &last_good)?;
+    let stop = || interrupted.stop_requested();
+    let final_eval = match run.run(args.resume.is_none(), &stop)? {
+        End::Finished(eval) => eval,
+        End::Interrupted {
+            updates,
+            steps,
+            abandoned,
+        } => {
+            let cut = abandoned.map_or(String::new(), |u| {
+                format!(" (the evaluation after update {u} was cut short: that update is redone)")
+            });
             eprintln!(
-                "interrupted at step {} (update {}): {} saved; continue with --resume {}",
-                last_good.steps,
-                last_good.updates,
+                "interrupted at step {steps} (update {updates}){cut}: {} saved; continue with --resume {}",
                 out.join("checkpoint.json").display(),
                 out.display()
             );
             return Err(Interrupted.into());
         }
-        let mut line = trainer
-            .iterate()
-            .map_err(|e| stopped(e, trainer.steps, &last_good))?;
-        let last = trainer.steps >= args.steps;
-        if last || (cfg.eval_every > 0 && trainer.steps >= next_eval) {
-            if !last {
-                next_eval += cfg.eval_every;
-            }
-            // A failed evaluation leaves this update uncommitted: the resumed
-            // run redoes it (deterministically) and evaluates again.
-            let report = trainer
-                .evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)
-                .map_err(|e| {
-                    let e = e.context(format!("evaluating after update {}", trainer.updates));
-                    stopped(e, trainer.steps, &last_good)
-                })?;
-            let hv = report.metrics.hv.value;
-            line.eval_hv = Some(hv);
-            line.eval_eu = Some(report.metrics.eu);
-            // Log line, then best.d3po, then the checkpoint that commits both
-            // (a kill in between is undone by the next resume).
-            log.append(&line)?;
-            if trainer.best.as_ref().is_none_or(|b| hv > b.value) {
-                let model = trainer.export()?;
-                write_atomic(&best_path, &model)?;
-                trainer.best = Some(BestEval {
-                    metric: BEST_METRIC.into(),
-                    protocol: protocol.clone(),
-                    prefs: cfg.eval_prefs,
-                    episodes: cfg.eval_episodes,
-                    value: hv,
-                    update: trainer.updates,
-                    steps: trainer.steps,
-                    model,
-                });
-            }
-            last_good = trainer.checkpoint(&env_options);
-            save_checkpoint(&out, &last_good)?;
-            if last {
-                final_report = Some(report);
-            }
-        } else {
-            log.append(&line)?;
-            last_good = trainer.checkpoint(&env_options);
-        }
-        if !args.quiet && (last_print.elapsed().as_secs_f64() >= 1.0 || trainer.steps >= args.steps)
-        {
-            last_print = Instant::now();
-            let ret = line
-                .episode_return
-                .as_ref()
-                .map_or("-".into(), |r| human::list(r, 3));
-            eprintln!(
-                "{:>6.1}% {:>10} steps {:>9.0} steps/s  return {ret}  kl {:.4} clip {:.2} cancel {:.2} conflict {:.2} std {:.3}{}",
-                100.0 * trainer.steps as f64 / args.steps as f64,
-                trainer.steps,
-                line.steps_per_second,
-                line.stats.minibatch_mean.approx_kl,
-                line.stats.minibatch_mean.clip_fraction,
-                line.stats.advantage_cancellation,
-                line.stats.gradient_conflict,
-                line.stats.mean_std,
-                line.eval_hv
-                    .map_or(String::new(), |hv| format!("  eval HV {:.4}", Num(hv))),
-            );
-        }
-    }
-    let model = trainer.export()?;
+    };
+    let model = run.trainer().export()?;
     write_atomic(&out.join("model.d3po"), &model)?;
     // A resumed run that had nothing left to do: its last update was
     // evaluated before; report that model again.
-    let report = match final_report {
-        Some(r) => r,
-        None => trainer.evaluate(&protocol, cfg.eval_prefs, cfg.eval_episodes)?,
+    let report = match final_eval {
+        Some(eval) => eval.report,
+        None => match run.evaluate_now(&stop) {
+            Err(e) if e.is::<EvaluationStopped>() => {
+                eprintln!("interrupted during the final evaluation; the run is complete");
+                return Err(Interrupted.into());
+            }
+            r => r?.report,
+        },
     };
+    let trainer = run.trainer();
     write_report(
         &out,
         &report,
@@ -499,21 +457,105 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The run directory as the run loop's output ([`RunOutput`]): the files of
+/// the module doc, and the progress lines on stderr.
+struct RunDir {
+    out: PathBuf,
+    log: MetricsLog,
+    quiet: bool,
+    total_steps: u64,
+    last_print: Instant,
+}
+
+impl RunOutput<EvalReport> for RunDir {
+    fn initial(&mut self, eval: &Evaluation<EvalReport>, model: &[u8]) -> anyhow::Result<()> {
+        write_atomic(
+            &self.out.join("eval_initial.json"),
+            serde_json::to_string_pretty(&eval.report)?.as_bytes(),
+        )?;
+        write_atomic(&self.out.join("model_initial.d3po"), model)?;
+        if !self.quiet {
+            eprintln!("initial policy: HV {}, EU {}", Num(eval.hv), Num(eval.eu));
+        }
+        Ok(())
+    }
+
+    fn append_log(&mut self, line: &LogLine) -> anyhow::Result<()> {
+        self.log.append(line)
+    }
+
+    fn write_best(&mut self, model: &[u8]) -> anyhow::Result<()> {
+        write_atomic(&self.out.join("best.d3po"), model)
+    }
+
+    fn save_checkpoint(&mut self, checkpoint: &Checkpoint) -> anyhow::Result<()> {
+        save_checkpoint(&self.out, checkpoint)
+    }
+
+    /// Where the run stopped and how to continue from the last good state.
+    fn stopped(
+        &mut self,
+        e: anyhow::Error,
+        steps: u64,
+        last_good: &Checkpoint,
+        saved: anyhow::Result<()>,
+    ) -> anyhow::Error {
+        if let Err(save) = saved {
+            return e.context(format!(
+                "training stopped at step {steps}; saving the checkpoint failed too: {save:#}"
+            ));
+        }
+        e.context(format!(
+            "training stopped at step {steps}; {} holds the state after update {} (step {}): \
+             continue with --resume {}",
+            self.out.join("checkpoint.json").display(),
+            last_good.updates,
+            last_good.steps,
+            self.out.display()
+        ))
+    }
+
+    fn progress(&mut self, line: &LogLine, trainer: &Trainer) {
+        let done = trainer.steps >= self.total_steps;
+        if self.quiet || (self.last_print.elapsed().as_secs_f64() < 1.0 && !done) {
+            return;
+        }
+        self.last_print = Instant::now();
+        let ret = line
+            .episode_return
+            .as_ref()
+            .map_or("-".into(), |r| human::list(r, 3));
+        eprintln!(
+            "{:>6.1}% {:>10} steps {:>9.0} steps/s  return {ret}  kl {:.4} clip {:.2} cancel {:.2} conflict {:.2} std {:.3}{}",
+            100.0 * trainer.steps as f64 / self.total_steps as f64,
+            trainer.steps,
+            line.steps_per_second,
+            line.stats.minibatch_mean.approx_kl,
+            line.stats.minibatch_mean.clip_fraction,
+            line.stats.advantage_cancellation,
+            line.stats.gradient_conflict,
+            line.stats.mean_std,
+            line.eval_hv
+                .map_or(String::new(), |hv| format!("  eval HV {:.4}", Num(hv))),
+        );
+    }
+}
+
 /// Makes `path` (best.d3po) hold `best`'s model, or not exist without one;
-/// returns whether anything changed.
-fn restore_best(path: &Path, best: Option<&BestEval>) -> anyhow::Result<bool> {
+/// says what it changed, if anything.
+fn restore_best(path: &Path, best: Option<&BestEval>) -> anyhow::Result<Option<&'static str>> {
     let current = match std::fs::read(path) {
         Ok(bytes) => Some(bytes),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
         Err(e) => return Err(e).with_context(|| format!("reading {}", path.display())),
     };
     match (best, current) {
-        (Some(b), Some(c)) if c == b.model => Ok(false),
-        (Some(b), _) => write_atomic(path, &b.model).map(|()| true),
+        (Some(b), Some(c)) if c == b.model => Ok(None),
+        (Some(b), _) => write_atomic(path, &b.model).map(|()| Some("best.d3po restored")),
         (None, Some(_)) => std::fs::remove_file(path)
             .with_context(|| format!("removing {}", path.display()))
-            .map(|()| true),
-        (None, None) => Ok(false),
+            .map(|()| Some("best.d3po of an uncommitted evaluation removed")),
+        (None, None) => Ok(None),
     }
 }
 

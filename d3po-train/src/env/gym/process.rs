@@ -3,16 +3,28 @@
 //!
 //! The worker's stderr goes to a log file rather than a pipe: Gymnasium warns
 //! freely, and an undrained stderr pipe would eventually block the worker.
+//! A read that waits checks every [`LIVENESS_PERIOD`] that the worker runs:
+//! a process its env started may hold the pipe (worker.py moves the pipes
+//! off the fds children inherit, but an env can still pass them on), so a
+//! dead worker's pipe need not reach end-of-file.
 //! When the worker fails, the log's tail (its traceback) is quoted in the error;
 //! a worker that misses its deadline is first asked (SIGUSR1, Python's
 //! `faulthandler`) to print every thread's stack there, so a hang is reported
 //! with where it hung.
 //!
+//! Workers run isolated (`python -I`): neither the current directory nor
+//! the user's site-packages is on `sys.path`, and `PYTHON*` variables are
+//! ignored, so a `json.py` or `gymnasium.py` where the trainer happens to run
+//! is never imported. The directories of `$PYTHONPATH` (where `module:Env`
+//! ids find their module) reach the worker explicitly, in its config
+//! ([`python_path`]).
+//!
 //! Each worker leads its own process group: a Ctrl-C at the terminal reaches
 //! the trainer only (which then ends its workers), and the end of a worker
 //! kills the whole group, so processes an env started are not left behind
-//! either. A trainer killed outright cannot clean up; the worker notices its
-//! parent is gone and exits (worker.py's watchdog).
+//! either. A trainer killed outright cannot clean up; the worker notices
+//! (its pipe closes, or a watchdog sees its parent change while a step
+//! hangs) and kills its own group (worker.py).
 //!
 //! Reading an answer first spins on a non-blocking read for a short budget
 //! and only then blocks in `poll`. On a VM, waking a process that sleeps on
@@ -31,8 +43,22 @@ use rustix::event::{PollFd, PollFlags, Timespec, poll};
 
 use super::python::Python;
 
-/// The worker script, run with `python -c`.
+/// The worker script, run with `python -I -c`.
 const WORKER_PY: &str = include_str!("worker.py");
+
+/// The directories of `$PYTHONPATH`, absolute (empty entries, which Python
+/// would read as the current directory, are dropped): the worker puts them
+/// first on `sys.path` itself, as `-I` ignores the variable.
+pub fn python_path() -> Vec<PathBuf> {
+    let Some(var) = std::env::var_os("PYTHONPATH") else {
+        return Vec::new();
+    };
+    let cwd = std::env::current_dir().unwrap_or_default();
+    std::env::split_paths(&var)
+        .filter(|p| !p.as_os_str().is_empty())
+        .map(|p| cwd.join(p))
+        .collect()
+}
 
 /// Why a worker call failed.
 #[derive(Debug)]
@@ -62,19 +88,20 @@ pub struct Worker {
 
 static NEXT_LOG: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
+/// How often a read that waits checks that the worker is alive.
+const LIVENESS_PERIOD: Duration = Duration::from_millis(100);
+
 impl Worker {
-    /// Starts `python -c worker.py config`.
+    /// Starts `python -I -u -W ignore -c worker.py config` (isolated,
+    /// unbuffered, warnings off: Gymnasium warns freely).
     pub fn spawn(python: &Python, config: &str, timeout: Duration) -> std::io::Result<Self> {
         let n = NEXT_LOG.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let log_path =
             std::env::temp_dir().join(format!("d3po-gym-worker-{}-{n}.log", std::process::id()));
         let log = File::create(&log_path)?;
         let mut child = Command::new(&python.path)
-            .arg("-u")
-            .arg("-c")
-            .arg(WORKER_PY)
+            .args(["-I", "-u", "-W", "ignore", "-c", WORKER_PY])
             .arg(config)
-            .env("PYTHONWARNINGS", "ignore")
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::from(log))
@@ -225,19 +252,31 @@ impl Worker {
         Ok(())
     }
 
-    /// Blocks until the pipe has data (or was closed), at most `left`.
-    fn wait_readable(&self, left: Duration) -> Result<(), WorkerFault> {
+    /// Blocks until the pipe has data (or was closed), at most `left`, and
+    /// checks every [`LIVENESS_PERIOD`] that the worker still runs: a process
+    /// its env started may hold the pipe's write end (inherited), so a dead
+    /// worker's pipe need not close.
+    fn wait_readable(&mut self, left: Duration) -> Result<(), WorkerFault> {
+        if matches!(self.child.try_wait(), Ok(Some(_))) && !self.readable(Duration::ZERO)? {
+            return Err(self.died());
+        }
         if left.is_zero() {
             return Err(WorkerFault::Timeout(self.timeout, self.stacks()));
         }
+        // The caller's next round reads, or sees `left` at zero.
+        self.readable(left.min(LIVENESS_PERIOD)).map(|_| ())
+    }
+
+    /// Whether the pipe has data or was closed within `wait`.
+    fn readable(&self, wait: Duration) -> Result<bool, WorkerFault> {
         let ts = Timespec {
-            tv_sec: left.as_secs() as _,
-            tv_nsec: left.subsec_nanos() as _,
+            tv_sec: wait.as_secs() as _,
+            tv_nsec: wait.subsec_nanos() as _,
         };
         let mut fds = [PollFd::new(&self.stdout, PollFlags::IN)];
         match poll(&mut fds, Some(&ts)) {
-            // Timed out: the caller's next round sees `left` at zero.
-            Ok(_) | Err(rustix::io::Errno::INTR) => Ok(()),
+            Ok(n) => Ok(n > 0),
+            Err(rustix::io::Errno::INTR) => Ok(false),
             Err(e) => Err(WorkerFault::Io(e.into())),
         }
     }

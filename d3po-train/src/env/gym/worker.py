@@ -1,12 +1,15 @@
 """d3po bridge worker: hosts Gymnasium / MO-Gymnasium environments for d3po-train.
 
-Started by the trainer as `python -c <this file> <config JSON>`; talks over its
+Started by the trainer as `python -I -c <this file> <config JSON>` (isolated:
+the current directory is not on sys.path, PYTHON* variables are ignored);
+talks over its
 stdin/stdout in fixed-size little-endian binary frames (layout in protocol.rs).
 Anything the worker prints for people goes to stderr, which the trainer keeps
 in a log file and quotes when the worker fails.
 
 Config: {"id": str, "count": int, "kwargs": {...}, "autoreset": bool,
-"spin_us": int}. A request read spins on the non-blocking pipe for up to
+"spin_us": int, "path": [str]}; `path` (the trainer's $PYTHONPATH, absolute)
+goes first on sys.path. A request read spins on the non-blocking pipe for up to
 spin_us microseconds before it blocks: waking a sleeping process on another
 (idle) vCPU costs ~50 us per hand-over on a VM, and the next request usually
 arrives within a few microseconds of the answer.
@@ -14,14 +17,17 @@ Every reply starts with a status byte: 0 = ok, 1 = error followed by
 u32 length + UTF-8 text (a Python traceback).
 
 Ids of the form "module:Env-v0" import `module` first (Gymnasium's own
-convention for envs registered by user code); `module` must be importable,
-e.g. through PYTHONPATH.
+convention for envs registered by user code); `module` must be importable
+from `path` or the installed packages.
 
 Faults: SIGUSR1 dumps every thread's stack to stderr (the trainer sends it to
-a worker that missed its deadline, so the report shows where it hung); and a
-watchdog thread ends the worker when the trainer is gone (killed without the
-chance to close the pipe, while the worker was busy in a step that never
-returns), so no orphan outlives it.
+a worker that missed its deadline, so the report shows where it hung). When
+the trainer is gone, nothing will reap what the envs started, so the worker
+ends its whole process group (it leads it; the envs' processes are in it),
+itself included: on end-of-file or a broken pipe (the trainer was killed
+while the worker waited or stepped), and from a watchdog thread when the
+parent changes (killed while the worker is stuck in a step that never
+returns).
 """
 
 import faulthandler
@@ -71,6 +77,27 @@ class Requests:
             got += k
 
 
+def frame_pipes():
+    """The trainer's pipes, moved off fds 0 and 1: a process an env starts
+    inherits fds 0-2, and must neither keep the frame pipe open after this
+    worker dies nor write into it (nor may a C library's printf). Fd 1 then
+    goes to the stderr log, fd 0 to /dev/null. Returns (request fd, answer
+    stream)."""
+    requests, answers = os.dup(0), os.dup(1)  # dup'd fds are not inherited
+    os.dup2(2, 1)
+    null = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(null, 0)
+    os.close(null)
+    return requests, os.fdopen(answers, "wb")
+
+
+def end_group():
+    """SIGKILLs this worker's process group: the worker and whatever its
+    envs started (simulators). Never returns."""
+    os.killpg(os.getpgid(0), signal.SIGKILL)
+    os._exit(3)
+
+
 def exit_when_orphaned(parent, period=0.25):
     """Ends the process once its parent (the trainer) has died: the kernel
     re-parents an orphan, so a changed parent id means the trainer is gone.
@@ -81,10 +108,7 @@ started in the worker's process group."""
     def watch():
         while os.getppid() == parent:
             time.sleep(period)
-        # The whole group: the worker leads it, and processes its envs
-        # started (simulators) are in it too.
-        os.killpg(os.getpgid(0), signal.SIGKILL)
-        os._exit(3)
+        end_group()
 
     threading.Thread(target=watch, name="d3po-orphan-watchdog", daemon=True).start()
 
@@ -168,15 +192,16 @@ def versions():
 
 
 def main():
-    out = sys.stdout.buffer
+    requests_fd, out = frame_pipes()
     # Nothing else may write to the frame pipe: Python-level prints go to stderr.
     sys.stdout = sys.stderr
     exit_when_orphaned(os.getppid())
     faulthandler.register(signal.SIGUSR1, file=sys.stderr, all_threads=True)
     try:
         cfg = json.loads(sys.argv[1])
+        sys.path[:0] = [str(p) for p in cfg.get("path", [])]
         env_id, count, autoreset = cfg["id"], int(cfg["count"]), bool(cfg["autoreset"])
-        requests = Requests(sys.stdin.fileno(), cfg.get("spin_us", 0))
+        requests = Requests(requests_fd, cfg.get("spin_us", 0))
         import numpy as np
         import gymnasium as gym
 
@@ -246,10 +271,14 @@ def main():
             else:
                 raise ValueError(f"unknown opcode {op!r}")
             out.flush()
-    except EOFError:
-        return 0
+    except (EOFError, BrokenPipeError):
+        # The trainer closed the pipe without "Q" or died: end the group.
+        end_group()
     except Exception:
-        send_error(out, traceback.format_exc())
+        try:
+            send_error(out, traceback.format_exc())
+        except BrokenPipeError:
+            end_group()
         return 1
 
 
