@@ -175,8 +175,9 @@ impl Config {
     ///   of 16, 320 Adam steps per 512 samples) leaves PPO's trust region on
     ///   every one of them (approx KL 0.5–1, σ → 0.03) and the front
     ///   collapses to one behaviour; with minibatches of 256 the KL stays
-    ///   near 0.01. Each setting has its own ablation row in
-    ///   `docs/RESULTS.md` ("MuJoCo").
+    ///   near 0.01. Humanoid (17 actions) still drifts to 0.05–0.08 and
+    ///   gets CleanRL's KL early stop at 0.02. Each setting has its own
+    ///   ablation row in `docs/RESULTS.md` ("MuJoCo").
     pub fn for_env(p: Preset, env_id: &str) -> Self {
         let mut c = Config::preset(p);
         let id = env_id.strip_prefix("gym:").unwrap_or(env_id);
@@ -194,6 +195,9 @@ impl Config {
         if p == Preset::Paper && PAPER_MUJOCO.contains(&id) {
             c.rollout_steps = 2048;
             c.reward_norm = RewardNorm::Reward;
+            if id == "mo-humanoid-v5" {
+                c.target_kl = Some(0.02);
+            }
         }
         c
     }
@@ -528,11 +532,14 @@ mod tests {
             let m = Config::for_env(Preset::Paper, &id);
             let literal = Config::for_env(Preset::PaperLiteral, &id);
             assert_eq!((m.batch_size(), m.minibatch_size()), (8192, 256), "{id}");
+            let kl = (id.ends_with("mo-humanoid-v5")).then_some(0.02);
+            assert_eq!(m.target_kl, kl, "{id}");
             assert_eq!(
                 Config {
                     preset: Preset::PaperLiteral,
                     rollout_steps: 128,
                     reward_norm: RewardNorm::Return,
+                    target_kl: None,
                     ..m
                 },
                 literal,
