@@ -175,9 +175,10 @@ impl Config {
     ///   of 16, 320 Adam steps per 512 samples) leaves PPO's trust region on
     ///   every one of them (approx KL 0.5–1, σ → 0.03) and the front
     ///   collapses to one behaviour; with minibatches of 256 the KL stays
-    ///   near 0.01. Humanoid (17 actions) still drifts to 0.05–0.08 and
-    ///   gets CleanRL's KL early stop at 0.02. Each setting has its own
-    ///   ablation row in `docs/RESULTS.md` ("MuJoCo").
+    ///   near 0.01 on Hopper. On Ant and Humanoid (8 and 17 actions) it
+    ///   still drifts to 0.05–0.08, with σ falling and the front shrinking
+    ///   late in the run; they get CleanRL's KL early stop at 0.02. Each
+    ///   setting has its own ablation row in `docs/RESULTS.md` ("MuJoCo").
     pub fn for_env(p: Preset, env_id: &str) -> Self {
         let mut c = Config::preset(p);
         let id = env_id.strip_prefix("gym:").unwrap_or(env_id);
@@ -195,7 +196,7 @@ impl Config {
         if p == Preset::Paper && PAPER_MUJOCO.contains(&id) {
             c.rollout_steps = 2048;
             c.reward_norm = RewardNorm::Reward;
-            if id == "mo-humanoid-v5" {
+            if id.starts_with("mo-ant") || id == "mo-humanoid-v5" {
                 c.target_kl = Some(0.02);
             }
         }
@@ -532,7 +533,7 @@ mod tests {
             let m = Config::for_env(Preset::Paper, &id);
             let literal = Config::for_env(Preset::PaperLiteral, &id);
             assert_eq!((m.batch_size(), m.minibatch_size()), (8192, 256), "{id}");
-            let kl = (id.ends_with("mo-humanoid-v5")).then_some(0.02);
+            let kl = (id.contains("mo-ant") || id.ends_with("mo-humanoid-v5")).then_some(0.02);
             assert_eq!(m.target_kl, kl, "{id}");
             assert_eq!(
                 Config {
