@@ -84,9 +84,11 @@ fn check(env: &str, steps: u64, min_ratio: f64, min_points: usize) {
 }
 
 /// Hopper-2d, 6 × 10⁵ steps (≈ 3 min on 2 cores). Measured with the default
-/// on seeds 101–105: ratios 3.64, 3.96, 2.97, 5.54, 3.60 and 11, 11, 4, 11,
-/// 15 front points (median of 101–103: 3.64 and 11).
+/// on seeds 101–105: HV ratios 3.64, 3.96, 2.97, 5.54, 3.60 and 11, 11, 4,
+/// 11, 15 front points (the median of any 3 of them: ≥ 3.60 and ≥ 11). App.
+/// J's literal update (`paper-literal`) on seeds 101–103: 2.60, 2.19, 3.45
+/// and 7, 1, 3 points, medians 2.60 and 3 — it fails both bounds.
 #[test]
 fn hopper_2d_learns_a_front() {
-    check("mo-hopper-2obj-v5", 600_000, 2.5, 4);
+    check("mo-hopper-2obj-v5", 600_000, 3.0, 4);
 }
