@@ -533,11 +533,17 @@ fn an_overflowing_reward_normaliser_stops_the_run_with_a_readable_checkpoint() {
         "{stderr}"
     );
     let text = std::fs::read_to_string(out.join("checkpoint.json")).unwrap();
-    // No number written as null (`best` is null before the first evaluation).
+    // No number written as null. The two nulls that mean "none": `best`
+    // before the first evaluation, and `target_kl` (no KL early stop, the
+    // preset's value for this env).
     let value: serde_json::Value = serde_json::from_str(&text).unwrap();
     let mut nulls = Vec::new();
     nulls_in(&value, String::new(), &mut nulls);
-    assert_eq!(nulls, ["/best"], "non-finite values written as null");
+    assert_eq!(
+        nulls,
+        ["/best", "/config/target_kl"],
+        "non-finite values written as null"
+    );
     let ckpt = d3po_train::algo::trainer::Checkpoint::from_json(text.as_bytes()).unwrap();
     assert_eq!(ckpt.updates, 0);
     let model = out.join("exported.d3po");
