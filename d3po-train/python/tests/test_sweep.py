@@ -330,10 +330,12 @@ set = {{ no_such_hyper_parameter = 1 }}
     assert "=== " in (resumed.parent / "seed0.log").read_text()
 
 
-def test_interrupted_sweep_resumes_from_the_checkpoint(tmp_path):
-    """Ctrl-C of the sweep stops `train` through SIGTERM, which commits its
-    checkpoint; the next sweep continues it with `train --resume` rather than
-    from the start."""
+@pytest.mark.parametrize("stop", ["SIGINT", "SIGTERM"])
+def test_interrupted_sweep_resumes_from_the_checkpoint(tmp_path, stop):
+    """Ctrl-C (SIGINT) or SIGTERM of the sweep stops `train` through SIGTERM,
+    which commits its checkpoint; the next sweep continues it with `train
+    --resume` rather than from the start. (SIGTERM used to end the driver at
+    once, and the trainings lost everything since their last evaluation.)"""
     import signal
     import time
 
@@ -360,9 +362,10 @@ def test_interrupted_sweep_resumes_from_the_checkpoint(tmp_path):
     while proc.poll() is None and not (log.is_file() and len(log.read_text().splitlines()) >= 2):
         time.sleep(0.2)
     assert proc.poll() is None, "the sweep ended before it could be interrupted: raise steps"
-    proc.send_signal(signal.SIGINT)
+    signum = getattr(signal, stop)
+    proc.send_signal(signum)
     _, stderr = proc.communicate(timeout=300)
-    assert proc.returncode == 130, stderr
+    assert proc.returncode == 128 + signum, stderr
     checkpoint = json.loads((run_dir / "checkpoint.json").read_text())
     assert checkpoint["steps"] > 0, "train did not commit on the way out"
     assert "interrupted at step" in (run_dir.parent / "seed0.log").read_text()

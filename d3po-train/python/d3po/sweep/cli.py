@@ -1,7 +1,10 @@
 """The command: `python -m d3po.sweep SPEC.toml [--address ADDR] [--out DIR] [--dry-run] [--max-parallel N]`.
 
 Exit codes: 0 all runs finished, 1 some run (or a cell's plot) failed, after
-the table is written; 2 a bad spec or command line, or no Ray; 130 interrupted.
+the table is written; 2 a bad spec or command line, or no Ray; 130 interrupted
+by Ctrl-C, 143 stopped by SIGTERM. Both stop the running trainings the same
+way: each `train` gets SIGTERM, commits its checkpoint, and the next sweep
+resumes it.
 """
 
 from __future__ import annotations
@@ -55,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
                                  one_run.explicit_cli())
     except KeyboardInterrupt:
         print("[sweep] interrupted; the next sweep resumes the unfinished runs", file=sys.stderr)
-        return 130
+        return 143 if on_ray.sigterm_received() else 130
     except on_ray.RayUnavailable as e:
         print(f"error: {e}", file=sys.stderr)
         return 2

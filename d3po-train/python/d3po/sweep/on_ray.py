@@ -13,11 +13,29 @@ Ray is imported only here, and only when there is work, so the spec checks,
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import threading
 import time
 
 from . import run as one_run
 from .spec import Run
+
+
+# Set when SIGTERM stopped the sweep (a flag, not an exception type: Ray's
+# blocking calls re-raise an interrupt as a plain KeyboardInterrupt).
+_sigterm_received = False
+
+
+def sigterm_received() -> bool:
+    """Whether the last `run_all` was stopped by SIGTERM rather than Ctrl-C."""
+    return _sigterm_received
+
+
+def _on_sigterm(_signum, _frame):
+    global _sigterm_received
+    _sigterm_received = True
+    raise KeyboardInterrupt
 
 
 class RayUnavailable(RuntimeError):
@@ -87,6 +105,15 @@ def run_all(runs: list[Run], cpus_per_run: float, address: str | None = None,
         except Exception as e:  # noqa: BLE001 - Ray raises several kinds here
             where = f"connect to the Ray cluster at {address}" if address else "start a local Ray"
             raise RayUnavailable(f"cannot {where}: {type(e).__name__}: {e}") from None
+    # SIGTERM (`kill`, a job scheduler, a machine shutting down) takes the
+    # Ctrl-C path below. Left to Ray's handler, set by ray.init, it ends the
+    # driver at once and the trainings die without their final checkpoint,
+    # losing everything since their last evaluation. (Handlers can only be
+    # set from the main thread.)
+    global _sigterm_received
+    _sigterm_received = False
+    on_main_thread = threading.current_thread() is threading.main_thread()
+    previous_sigterm = signal.signal(signal.SIGTERM, _on_sigterm) if on_main_thread else None
     try:
         capacity = int(ray.cluster_resources().get("CPU", 0) // cpus_per_run)
         if capacity < 1:
@@ -128,6 +155,8 @@ def run_all(runs: list[Run], cpus_per_run: float, address: str | None = None,
                     how = "resumed, " if rec.get("resumed") else ""
                     progress.event("finished", rec["label"], f"{how}{rec['seconds']:.1f} s")
     finally:
+        if on_main_thread:
+            signal.signal(signal.SIGTERM, previous_sigterm)
         if started_ray:
             ray.shutdown()
     return [records[i] for i in range(len(runs))]
