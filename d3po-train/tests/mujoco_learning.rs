@@ -15,30 +15,13 @@
 //! Each test trains 3 seeds (≥ 100: the reported seeds 0–4 are not used for
 //! anything but the reported runs) on their own threads and takes the median.
 
+mod common;
+
+use common::{median, per_seed};
 use d3po_train::algo::trainer::{RunSpec, Trainer};
 use d3po_train::algo::{Config, Preset};
 use d3po_train::env::EnvOptions;
 use d3po_train::eval::policy_eval::Protocol;
-
-/// `f(seed)` for every seed, each on its own thread (a run is
-/// single-threaded and seeded, so this only saves wall time), in seed order.
-fn per_seed<T: Send>(seeds: &[u64], f: impl Fn(u64) -> T + Sync) -> Vec<T> {
-    let f = &f;
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = seeds.iter().map(|&s| scope.spawn(move || f(s))).collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    })
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
-}
 
 /// What one seed's run gave: the untrained and the trained policy's HV and
 /// the trained front's size, 32 energy ω × 1 episode, paper protocol (the

@@ -1,6 +1,9 @@
 //! The learner end to end: short seeded runs learn the known fronts, the
 //! exported model acts like the trainer's actor, and a seed reproduces a run.
 
+mod common;
+
+use common::{median, per_seed};
 use d3po_train::algo::trainer::{RunSpec, Trainer};
 use d3po_train::algo::{ActionSquash, Config, Preset, Scalarization};
 use d3po_train::env::deep_sea_treasure::{DstMap, pareto_front};
@@ -29,16 +32,6 @@ fn default_config(env: &str) -> Config {
     Config::for_env(Preset::Paper, env)
 }
 
-/// `f(seed)` for every seed, each on its own thread (a run is
-/// single-threaded and seeded, so this only saves wall time), in seed order.
-fn per_seed<T: Send>(seeds: &[u64], f: impl Fn(u64) -> T + Sync) -> Vec<T> {
-    let f = &f;
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = seeds.iter().map(|&s| scope.spawn(move || f(s))).collect();
-        handles.into_iter().map(|h| h.join().unwrap()).collect()
-    })
-}
-
 /// HV of the trainer's current policy: 32 energy ω × 1 episode, paper protocol.
 fn hv_32(t: &Trainer) -> f64 {
     t.evaluate(&Protocol::paper(99), 32, 1)
@@ -46,16 +39,6 @@ fn hv_32(t: &Trainer) -> f64 {
         .metrics
         .hv
         .value
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 {
-        v[n / 2]
-    } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
-    }
 }
 
 /// DST (convex map): the discounted (γ = 0.99) true front has HV 360.40 at

@@ -43,3 +43,26 @@ pub fn setup_python(args: &[&str]) {
         String::from_utf8_lossy(&out.stderr),
     );
 }
+
+/// `f(seed)` for every seed, each on its own thread (a run is
+/// single-threaded and seeded, so this only saves wall time), in seed order.
+#[allow(dead_code)] // used by the learning tests only
+pub fn per_seed<T: Send>(seeds: &[u64], f: impl Fn(u64) -> T + Sync) -> Vec<T> {
+    let f = &f;
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = seeds.iter().map(|&s| scope.spawn(move || f(s))).collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    })
+}
+
+/// The median (the mean of the middle two for an even count).
+#[allow(dead_code)] // used by the learning tests only
+pub fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
