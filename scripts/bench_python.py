@@ -1,14 +1,19 @@
 #!/usr/bin/env python3
-"""Side-by-side timings for the Python package (docs/BENCHMARKS.md §11):
+"""Side-by-side timings for the Python package (docs/BENCHMARKS.md §12):
 
-1. hypervolume of the same fronts by d3po.metrics, moocore and pymoo
-   (d = 2, 3, 6, 9; n up to 1000 in 2-3-d, up to 500 in 6-9-d), values
-   compared; each call of the others in a child process with a time limit;
+1. hypervolume of the same fronts by d3po.metrics and moocore (and pymoo
+   with --pymoo), d = 2…9 × n = 10, 100, 500, 1000, values compared; each
+   call of the others in a child process with a time limit;
 2. Policy.act_batch against a NumPy float32 implementation of the same
    network (building-9d's shape: 29 observations + 9 ω → 64 → 64 → 23),
    and one-observation act against the same in NumPy.
 
     .venv-package/bin/python scripts/bench_python.py [--limit SECONDS] [--quick]
+        [--pymoo] [--dims 2,3,…] [--sizes 10,100,…] [--no-policy]
+
+Timing: each call is repeated in batches until a batch takes ≥ 50 ms (or
+once, for calls that take longer), and the best of five batches counts; the
+same for every library, ours in this process, the others in a child.
 
 Needs the package installed (pip install d3po-train/python) with moocore and
 pymoo (d3po-train/python/requirements-test.txt). Single-threaded throughout
@@ -40,12 +45,23 @@ def sphere_front(n: int, d: int, seed: int) -> np.ndarray:
     return p / np.linalg.norm(p, axis=1, keepdims=True)
 
 
-def best_of(fn, repeat: int) -> tuple[float, object]:
-    best, value = float("inf"), None
-    for _ in range(repeat):
+def best_of(fn) -> tuple[float, object]:
+    """Seconds per call (best of five batches) and the last value."""
+    k, value = 1, None
+    while True:
         t = time.perf_counter()
-        value = fn()
-        best = min(best, time.perf_counter() - t)
+        for _ in range(k):
+            value = fn()
+        elapsed = time.perf_counter() - t
+        if elapsed >= 0.05 or k >= 1 << 20:
+            break
+        k *= 4
+    best = elapsed / k
+    for _ in range(4 if elapsed < 2 else 0):
+        t = time.perf_counter()
+        for _ in range(k):
+            value = fn()
+        best = min(best, (time.perf_counter() - t) / k)
     return best, value
 
 
@@ -58,7 +74,7 @@ def _other(name: str, pts: np.ndarray, ref: np.ndarray, q: mp.Queue) -> None:
         from pymoo.indicators.hv import HV
 
         fn = lambda: HV(ref_point=-ref)(-pts)  # noqa: E731
-    q.put(best_of(fn, 3 if len(pts) <= 200 else 1))
+    q.put(best_of(fn))
 
 
 def timed_other(name: str, pts: np.ndarray, ref: np.ndarray, limit: float) -> tuple[float | None, float | None]:
@@ -79,24 +95,24 @@ def fmt(t: float | None, limit: float) -> str:
     return f"{t * 1e3:.3g} ms" if t < 1 else f"{t:.3g} s"
 
 
-def hypervolume_table(limit: float, quick: bool) -> None:
-    cases = [(2, 100), (2, 1000), (3, 100), (3, 1000), (6, 100), (6, 200), (6, 500), (9, 50), (9, 100), (9, 200), (9, 500)]
-    if quick:
-        cases = [(2, 100), (3, 100), (6, 100), (9, 50)]
-    print("| d | n | d3po | moocore 0.3.2 | pymoo 0.6.2 | moocore / d3po | max rel. diff |")
-    print("|---|---|---|---|---|---|---|")
-    for d, n in cases:
-        pts, ref = sphere_front(n, d, seed=d * 1000 + n), np.zeros(d)
-        ours_t, ours = best_of(lambda: metrics.hypervolume(pts, ref, method="exact"), 3 if n <= 200 else 1)
-        moo_t, moo = timed_other("moocore", pts, ref, limit)
-        pym_t, pym = timed_other("pymoo", pts, ref, limit)
-        diffs = [abs(v - ours) / ours for v in (moo, pym) if v is not None]
-        ratio = f"{moo_t / ours_t:.3g}×" if moo_t is not None else f"> {limit / ours_t:.3g}×"
-        print(
-            f"| {d} | {n} | {fmt(ours_t, limit)} | {fmt(moo_t, limit)} | {fmt(pym_t, limit)} | {ratio} | "
-            f"{max(diffs):.1e} |" if diffs else f"| {d} | {n} | {fmt(ours_t, limit)} | {fmt(moo_t, limit)} | {fmt(pym_t, limit)} | {ratio} | – |",
-            flush=True,
-        )
+def hypervolume_table(limit: float, dims: list[int], sizes: list[int], pymoo: bool) -> None:
+    cols = "| d | n | d3po | moocore 0.3.2 |" + (" pymoo 0.6.2 |" if pymoo else "") + " moocore / d3po | max rel. diff |"
+    print(cols)
+    print("|---" * (cols.count("|") - 1) + "|")
+    for d in dims:
+        for n in sizes:
+            pts, ref = sphere_front(n, d, seed=d * 1000 + n), np.zeros(d)
+            ours_t, ours = best_of(lambda: metrics.hypervolume(pts, ref, method="exact"))
+            moo_t, moo = timed_other("moocore", pts, ref, limit)
+            # pymoo 0.6.2 calls moocore's C code: no point waiting twice.
+            pym_t, pym = timed_other("pymoo", pts, ref, limit) if pymoo and moo_t is not None else (None, None)
+            diffs = [abs(v - ours) / ours for v in (moo, pym) if v is not None]
+            ratio = f"{moo_t / ours_t:.3g}×" if moo_t is not None else f"> {limit / ours_t:.3g}×"
+            row = f"| {d} | {n} | {fmt(ours_t, limit)} | {fmt(moo_t, limit)} |"
+            if pymoo:
+                row += f" {fmt(pym_t, limit)} |"
+            row += f" {ratio} | {max(diffs):.1e} |" if diffs else f" {ratio} | – |"
+            print(row, flush=True)
 
 
 def numpy_actor(params: dict):
@@ -133,8 +149,8 @@ def policy_table(quick: bool) -> None:
         obs = rng.normal(0, 1, (n, 29)).astype(np.float32)
         omega = rng.random((n, 9)).astype(np.float32)
         reps = max(3, 20000 // n)
-        ours_t, a = best_of(lambda: [policy.act_batch(obs, omega) for _ in range(reps)][-1], 5)
-        np_t, b = best_of(lambda: [ref(obs, omega) for _ in range(reps)][-1], 5)
+        ours_t, a = best_of(lambda: [policy.act_batch(obs, omega) for _ in range(reps)][-1])
+        np_t, b = best_of(lambda: [ref(obs, omega) for _ in range(reps)][-1])
         print(
             f"| act_batch | {n} | {ours_t / reps / n * 1e6:.3g} µs/obs | {np_t / reps / n * 1e6:.3g} µs/obs | "
             f"{np_t / ours_t:.3g}× | {np.abs(a - b).max():.1e} |",
@@ -142,8 +158,8 @@ def policy_table(quick: bool) -> None:
         )
     o1, w1 = obs[0], omega[0]
     reps = 20000
-    ours_t, _ = best_of(lambda: [policy.act(o1, w1) for _ in range(reps)], 3)
-    np_t, _ = best_of(lambda: [ref(o1[None], w1[None])[0] for _ in range(reps)], 3)
+    ours_t, _ = best_of(lambda: [policy.act(o1, w1) for _ in range(reps)])
+    np_t, _ = best_of(lambda: [ref(o1[None], w1[None])[0] for _ in range(reps)])
     print(f"| act (one obs) | 1 | {ours_t / reps * 1e6:.3g} µs | {np_t / reps * 1e6:.3g} µs | {np_t / ours_t:.3g}× | |")
 
 
@@ -151,11 +167,20 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--limit", type=float, default=120.0, help="seconds allowed per moocore/pymoo call (default 120)")
     ap.add_argument("--quick", action="store_true", help="small cases only (a smoke run)")
+    ap.add_argument("--pymoo", action="store_true", help="also time pymoo's HV (it calls moocore's code)")
+    ap.add_argument("--dims", default="2,3,4,5,6,7,8,9", help="objectives, comma-separated (default 2,…,9)")
+    ap.add_argument("--sizes", default="10,100,500,1000", help="front sizes, comma-separated")
+    ap.add_argument("--no-policy", action="store_true", help="skip the policy table")
     args = ap.parse_args()
+    dims = [int(x) for x in args.dims.split(",")]
+    sizes = [int(x) for x in args.sizes.split(",")]
+    if args.quick:
+        dims, sizes = [2, 3, 4, 6], [10, 100]
     print(f"d3po {d3po.__version__}, numpy {np.__version__}, python {sys.version.split()[0]}, {os.cpu_count()} CPUs\n")
-    hypervolume_table(args.limit, args.quick)
-    print()
-    policy_table(args.quick)
+    hypervolume_table(args.limit, dims, sizes, args.pymoo)
+    if not args.no_policy:
+        print()
+        policy_table(args.quick)
 
 
 if __name__ == "__main__":

@@ -59,6 +59,64 @@ fn grid_count(points: &[Vec<f64>], d: usize, side: usize) -> f64 {
     count as f64
 }
 
+/// Exact union volume by coordinate compression: the distinct coordinates
+/// cut each axis into intervals, and a cell of the resulting grid is inside
+/// the union iff its upper corner is weakly dominated by some point
+/// (reference at the origin, positive points). Independent of every sweep;
+/// O(nᵈ⁺¹), so small n only.
+fn compressed_grid_volume(points: &[Vec<f64>], d: usize) -> f64 {
+    let axes: Vec<Vec<f64>> = (0..d)
+        .map(|k| {
+            let mut a: Vec<f64> = points.iter().map(|p| p[k]).collect();
+            a.push(0.0);
+            a.sort_by(f64::total_cmp);
+            a.dedup();
+            a
+        })
+        .collect();
+    let sizes: Vec<usize> = axes.iter().map(|a| a.len() - 1).collect();
+    let cells: usize = sizes.iter().product();
+    let mut volume = 0.0;
+    let mut corner = vec![0.0; d];
+    for cell in 0..cells {
+        let (mut c, mut size) = (cell, 1.0);
+        for k in 0..d {
+            let i = c % sizes[k];
+            c /= sizes[k];
+            corner[k] = axes[k][i + 1];
+            size *= axes[k][i + 1] - axes[k][i];
+        }
+        if points
+            .iter()
+            .any(|p| p.iter().zip(&corner).all(|(a, b)| a >= b))
+        {
+            volume += size;
+        }
+    }
+    volume
+}
+
+fn rel_close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * a.abs().max(b.abs())
+}
+
+/// `n` points on the positive unit sphere (|N(0, I)| normalised): mutually
+/// non-dominated, the benchmarks' front.
+fn sphere_front(rng: &mut ChaCha8Rng, n: usize, d: usize) -> Vec<Vec<f64>> {
+    (0..n)
+        .map(|_| {
+            let v: Vec<f64> = (0..d)
+                .map(|_| {
+                    let (u1, u2) = (1.0 - rng.random::<f64>(), rng.random::<f64>());
+                    ((-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()).abs()
+                })
+                .collect();
+            let norm = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+            v.iter().map(|x| x / norm).collect()
+        })
+        .collect()
+}
+
 fn random_front(rng: &mut ChaCha8Rng, n: usize, d: usize, lo: f64, hi: f64) -> Vec<Vec<f64>> {
     (0..n)
         .map(|_| (0..d).map(|_| rng.random_range(lo..hi)).collect())
@@ -347,10 +405,10 @@ fn monte_carlo_is_within_four_sigma_of_the_exact_value_on_large_fronts() {
 
 #[test]
 fn wfg_work_is_at_least_the_auto_floor() {
-    // The rule `auto` uses to skip WFG: on n non-dominated points its work
-    // counter reaches n(n-1)/2. Checked against the counter itself.
+    // The rule `auto` uses to skip WFG (d ≥ 5): on n non-dominated points
+    // its work counter reaches n(n-1)/2. Checked against the counter itself.
     let mut rng = ChaCha8Rng::seed_from_u64(4);
-    for (d, n) in [(4, 2), (4, 50), (5, 120), (6, 40), (9, 30)] {
+    for (d, n) in [(5, 2), (5, 120), (6, 40), (9, 30)] {
         let front = simplex_front(&mut rng, n, d);
         let floor = (n * (n - 1) / 2) as u64;
         let work = exact_work(&front, &vec![0.0; d]).unwrap();
@@ -388,6 +446,140 @@ fn auto_skips_exact_when_its_floor_exceeds_the_budget() {
     assert!(reason.contains("exceeded"), "{reason}");
     // With its exact work as the budget, the value is exact.
     let work = exact_work(&front, &r).unwrap();
+    let exact = hypervolume_with(&front, &r, &with_budget(work)).unwrap();
+    assert!(exact.is_exact());
+    assert_eq!(exact.value, hypervolume(&front, &r).unwrap());
+}
+
+#[test]
+fn random_real_fronts_match_the_compressed_grid() {
+    // Beyond inclusion–exclusion's reach, with real coordinates and some
+    // exact ties (coordinates drawn from a short list half of the time), in
+    // the dimensions with dedicated sweeps and the first WFG one.
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let shared = [0.5, 1.0, 1.5, 2.0];
+    for (d, max_n) in [(2, 60), (3, 30), (4, 18), (5, 9)] {
+        for n in [2, 3, 5, max_n / 2, max_n] {
+            for _ in 0..6 {
+                let front: Vec<Vec<f64>> = (0..n)
+                    .map(|_| {
+                        (0..d)
+                            .map(|_| {
+                                if rng.random_bool(0.5) {
+                                    shared[rng.random_range(0..shared.len())]
+                                } else {
+                                    rng.random_range(0.1..2.0)
+                                }
+                            })
+                            .collect()
+                    })
+                    .collect();
+                let got = hypervolume(&front, &vec![0.0; d]).unwrap();
+                let want = compressed_grid_volume(&front, d);
+                assert!(rel_close(got, want, 1e-12), "d={d} n={n}: {got} vs {want}");
+            }
+        }
+    }
+}
+
+#[test]
+fn permuting_the_objectives_does_not_change_the_value() {
+    // Each sweep treats its coordinates differently (sort axis, rank axis,
+    // clipped axis, slicing axis), so every permutation takes another path.
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    for (d, n) in [(3, 300), (4, 200), (5, 60)] {
+        let front = sphere_front(&mut rng, n, d);
+        let r = vec![0.0; d];
+        let base = hypervolume(&front, &r).unwrap();
+        let mut perm: Vec<usize> = (0..d).collect();
+        for _ in 0..12 {
+            perm.shuffle(&mut rng);
+            let permuted: Vec<Vec<f64>> = front
+                .iter()
+                .map(|p| perm.iter().map(|&k| p[k]).collect())
+                .collect();
+            let v = hypervolume(&permuted, &r).unwrap();
+            assert!(rel_close(v, base, 1e-12), "d={d} {perm:?}: {v} vs {base}");
+        }
+    }
+}
+
+#[test]
+fn a_constant_objective_scales_the_lower_dimensional_value() {
+    // HV_d of points sharing one objective c (reference 0) is c · HV_{d−1}
+    // of the others, whichever objective is the constant one: checks the
+    // 4-d sweep against the 3-d one and the 3-d against the 2-d, with every
+    // tie that a constant column makes.
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    for d in [3, 4, 5] {
+        let low = random_front(&mut rng, 150, d - 1, 0.1, 1.0);
+        let want = 1.75 * hypervolume(&low, &vec![0.0; d - 1]).unwrap();
+        for at in 0..d {
+            let lifted: Vec<Vec<f64>> = low
+                .iter()
+                .map(|p| {
+                    let mut q = p.clone();
+                    q.insert(at, 1.75);
+                    q
+                })
+                .collect();
+            let got = hypervolume(&lifted, &vec![0.0; d]).unwrap();
+            assert!(
+                rel_close(got, want, 1e-12),
+                "d={d}, constant at {at}: {got} vs {want}"
+            );
+        }
+    }
+}
+
+#[test]
+fn four_d_counts_the_non_dominated_points_it_used() {
+    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    let mut front = sphere_front(&mut rng, 120, 4);
+    let r = vec![0.0; 4];
+    let base = hypervolume_with(&front, &r, &HvOptions::default()).unwrap();
+    assert_eq!(base.points_used, 120);
+    assert_eq!(
+        base.method,
+        HvMethod::Exact {
+            algorithm: ExactAlgorithm::Sweep4d
+        }
+    );
+    // Duplicates, dominated copies and points outside the reference add
+    // neither volume nor used points.
+    let extra: Vec<Vec<f64>> = front
+        .iter()
+        .take(30)
+        .map(|p| p.iter().map(|x| x * 0.9).collect())
+        .collect();
+    front.extend(extra);
+    front.extend(front[..20].to_vec());
+    front.push(vec![2.0, 2.0, 2.0, -1.0]);
+    front.shuffle(&mut rng);
+    let more = hypervolume_with(&front, &r, &HvOptions::default()).unwrap();
+    assert_eq!(more.points_used, 120);
+    assert!(rel_close(more.value, base.value, 1e-12));
+}
+
+#[test]
+fn auto_falls_back_in_4d_when_the_sweep_runs_out() {
+    // No floor in 4-d: the sweep starts and its counter runs out.
+    let mut rng = ChaCha8Rng::seed_from_u64(16);
+    let front = sphere_front(&mut rng, 300, 4);
+    let r = vec![0.0; 4];
+    let work = exact_work(&front, &r).unwrap();
+    assert!(work > 300, "work {work}");
+    let with_budget = |work_budget| HvOptions {
+        strategy: HvStrategy::Auto { work_budget },
+        samples: 20_000,
+        ..HvOptions::default()
+    };
+    let est = hypervolume_with(&front, &r, &with_budget(work - 1)).unwrap();
+    let HvMethod::MonteCarlo { reason, .. } = &est.method else {
+        panic!("a budget below the sweep's work must give the estimate")
+    };
+    assert!(reason.contains("4-d sweep exceeded"), "{reason}");
+    assert_eq!(est.points_used, 300);
     let exact = hypervolume_with(&front, &r, &with_budget(work)).unwrap();
     assert!(exact.is_exact());
     assert_eq!(exact.value, hypervolume(&front, &r).unwrap());

@@ -9,6 +9,7 @@ metrics``: the same Rust code.
 
 from __future__ import annotations
 
+import warnings
 from typing import Literal, TypedDict
 
 import numpy as np
@@ -17,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from d3po import _native
 
 __all__ = [
+    "HypervolumeEstimateWarning",
     "cardinality",
     "das_dennis_weights",
     "equally_spaced_weights",
@@ -54,15 +56,49 @@ def _vector(v: ArrayLike, name: str) -> NDArray[np.float64]:
     return a
 
 
+class HypervolumeEstimateWarning(UserWarning):
+    """``method="auto"`` returned a Monte-Carlo estimate instead of the exact
+    value (the exact work budget ran out). The message has the 95 % interval;
+    ``hypervolume_details`` has it as ``ci95``."""
+
+
 class HypervolumeResult(TypedDict, total=False):
     value: float
     exact: bool
-    method: str  # "trivial", "sweep2d", "sweep3d", "wfg" or "monte-carlo"
+    method: str  # "trivial", "sweep2d", "sweep3d", "sweep4d", "wfg" or "monte-carlo"
     points_used: int
     samples: int
     seed: int
     ci95: tuple[float, float]
     reason: str
+
+
+def _hypervolume(
+    points: ArrayLike,
+    ref: ArrayLike,
+    method: str,
+    samples: int,
+    seed: int,
+    work_budget: int,
+    threads: int,
+) -> HypervolumeResult:
+    pts, r = _front(points), _vector(ref, "ref")
+    if pts.shape[1] != r.shape[0] and pts.shape[0] > 0:
+        raise ValueError(f"points have {pts.shape[1]} objectives and ref has {r.shape[0]}")
+    if threads < 1:
+        raise ValueError("threads must be at least 1")
+    out: HypervolumeResult = _native.hypervolume_details(pts, r, method, samples, seed, work_budget, threads)
+    if method == "auto" and not out["exact"]:
+        lo, hi = out["ci95"]
+        # stacklevel 3: the caller of hypervolume() / hypervolume_details().
+        warnings.warn(
+            f"hypervolume: Monte-Carlo estimate {out['value']:.6g}, 95 % interval [{lo:.6g}, {hi:.6g}] "
+            f"from {out['samples']} samples ({out['reason']}); method=\"exact\" computes the exact value, "
+            "a larger work_budget lets auto try longer",
+            HypervolumeEstimateWarning,
+            stacklevel=3,
+        )
+    return out
 
 
 def hypervolume_details(
@@ -78,13 +114,8 @@ def hypervolume_details(
     """:func:`hypervolume` with how it was computed: ``value``, ``exact``,
     ``method``, ``points_used`` (points beyond ``ref``, non-dominated for
     d ≥ 4), and for Monte-Carlo ``samples``, ``seed``, ``ci95`` (Wilson 95 %
-    interval) and ``reason``."""
-    pts, r = _front(points), _vector(ref, "ref")
-    if pts.shape[1] != r.shape[0] and pts.shape[0] > 0:
-        raise ValueError(f"points have {pts.shape[1]} objectives and ref has {r.shape[0]}")
-    if threads < 1:
-        raise ValueError("threads must be at least 1")
-    return _native.hypervolume_details(pts, r, method, samples, seed, work_budget, threads)
+    interval) and ``reason``. Warns as :func:`hypervolume` does."""
+    return _hypervolume(points, ref, method, samples, seed, work_budget, threads)
 
 
 def hypervolume(
@@ -101,18 +132,18 @@ def hypervolume(
     ``ref`` (maximisation: the volume of ``{x : ref ≤ x ≤ p}`` over p).
 
     Points not strictly beyond ``ref`` in every objective add nothing.
-    ``method``: ``"exact"`` (2-d and 3-d sweeps, WFG above), ``"mc"`` (a
-    seeded Monte-Carlo estimate from ``samples`` points), or ``"auto"``: exact
-    unless its deterministic work count exceeds ``work_budget``, then the
-    estimate (always exact for d ≤ 3). ``threads`` parallelises WFG; the value
-    does not depend on it. The GIL is released while it runs.
+    ``method``: ``"exact"`` (sweeps up to 4 objectives, WFG above), ``"mc"``
+    (a seeded Monte-Carlo estimate from ``samples`` points), or ``"auto"``:
+    exact unless its deterministic work count exceeds ``work_budget``, then
+    the estimate, with a :class:`HypervolumeEstimateWarning` that gives its
+    95 % interval (always exact for d ≤ 3). ``threads`` parallelises WFG
+    (5 or more objectives); the value does not depend on it. The GIL is
+    released while it runs.
 
     Same value as pymoo's ``HV(ref_point=-ref)(-points)`` and moocore's
     ``hypervolume(-points, ref=-ref)`` (they minimise).
     """
-    return hypervolume_details(
-        points, ref, method, samples=samples, seed=seed, work_budget=work_budget, threads=threads
-    )["value"]
+    return _hypervolume(points, ref, method, samples, seed, work_budget, threads)["value"]
 
 
 def expected_utility(front: ArrayLike, weights_set: ArrayLike) -> float:

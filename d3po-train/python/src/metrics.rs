@@ -74,9 +74,19 @@ fn hypervolume_details<'py>(
         threads: threads.max(1),
         non_dominated: false,
     };
-    let (points, reference) = (rows(&points), reference.as_array().to_vec());
+    // Borrowed rows of the array, no copy: the library reads each point once
+    // while shifting it (a `Vec` per row cost more than the 2-d sweep itself
+    // at a few hundred points).
+    let (n, d) = points.as_array().dim();
+    let flat = points
+        .as_slice()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let rows: Vec<&[f64]> = (0..n).map(|i| &flat[i * d..(i + 1) * d]).collect();
+    let reference = reference
+        .as_slice()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
     let result = py
-        .detach(|| hypervolume::hypervolume_with(&points, &reference, &options))
+        .detach(|| hypervolume::hypervolume_with(&rows, reference, &options))
         .map_err(value_error)?;
     let out = PyDict::new(py);
     out.set_item("value", result.value)?;
@@ -89,6 +99,7 @@ fn hypervolume_details<'py>(
                 ExactAlgorithm::Trivial => "trivial",
                 ExactAlgorithm::Sweep2d => "sweep2d",
                 ExactAlgorithm::Sweep3d => "sweep3d",
+                ExactAlgorithm::Sweep4d => "sweep4d",
                 ExactAlgorithm::Wfg => "wfg",
             };
             out.set_item("method", name)?;

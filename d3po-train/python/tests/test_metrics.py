@@ -4,6 +4,7 @@ hypervolume (d = 2…9), brute-force NumPy for the rest."""
 from __future__ import annotations
 
 import itertools
+import warnings
 
 import numpy as np
 import pytest
@@ -41,7 +42,41 @@ def test_hypervolume_equals_moocore_and_pymoo(d: int, n: int) -> None:
     # "auto" is exact at these sizes and says how.
     details = metrics.hypervolume_details(pts, ref)
     assert details["exact"] and details["value"] == ours
-    assert details["method"] == {2: "sweep2d", 3: "sweep3d"}.get(d, "wfg")
+    assert details["method"] == {2: "sweep2d", 3: "sweep3d", 4: "sweep4d"}.get(d, "wfg")
+
+
+@pytest.mark.parametrize("d", [2, 3, 4, 5])
+@pytest.mark.parametrize("n", [10, 100, 500, 1000])
+def test_low_dimensional_sweeps_equal_moocore_on_large_fronts(d: int, n: int) -> None:
+    # The benchmark's fronts (scripts/bench_python.py): every point
+    # non-dominated, reference at the origin; and the same with a fifth of
+    # them dominated, duplicates, and a shifted reference.
+    rng = np.random.default_rng(d * 1000 + n)
+    p = np.abs(rng.standard_normal((n, d)))
+    p /= np.linalg.norm(p, axis=1, keepdims=True)
+    assert metrics.hypervolume(p, np.zeros(d)) == pytest.approx(
+        moocore.hypervolume(-p, ref=-np.zeros(d)), rel=1e-12, abs=0
+    )
+    q = np.vstack([sphere_front(rng, n, d), p[: n // 10]])
+    ref = -0.1 * rng.random(d)
+    assert metrics.hypervolume(q, ref) == pytest.approx(moocore.hypervolume(-q, ref=-ref), rel=1e-12, abs=0)
+
+
+def test_auto_warns_when_it_falls_back_to_monte_carlo() -> None:
+    pts = sphere_front(np.random.default_rng(8), 60, 6)
+    with pytest.warns(metrics.HypervolumeEstimateWarning, match=r"95 % interval \[.*\].*budget") as caught:
+        value = metrics.hypervolume(pts, np.zeros(6), work_budget=10, samples=20_000)
+    # The warning points at the caller, not at d3po's own code.
+    assert caught[0].filename == __file__
+    details = metrics.hypervolume_details(pts, np.zeros(6), method="mc", samples=20_000)
+    assert details["value"] == value
+    lo, hi = details["ci95"]
+    assert f"[{lo:.6g}, {hi:.6g}]" in str(caught[0].message)
+    # Asked-for estimates and exact values do not warn.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        metrics.hypervolume(pts, np.zeros(6), method="mc", samples=1000)
+        metrics.hypervolume(pts, np.zeros(6))
 
 
 def test_hypervolume_of_known_boxes() -> None:

@@ -142,6 +142,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", plot.display()))?;
     }
     let m = &report.metrics;
+    super::metrics::estimate_notice("eval", &m.hv);
     let summary = serde_json::json!({
         "env": id,
         "protocol": report.protocol.name,

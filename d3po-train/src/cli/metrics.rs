@@ -187,21 +187,7 @@ pub fn run(args: MetricsArgs) -> anyhow::Result<()> {
     };
     let metrics = front_metrics_reporting(&front, &ref_point, weights, &hv, &progress)
         .context("computing metrics")?;
-    if let HvMethod::MonteCarlo {
-        ci95,
-        samples,
-        reason,
-        ..
-    } = &metrics.hv.method
-    {
-        // Also in the JSON; said here so an estimate is never taken for
-        // the exact value by someone reading only the terminal.
-        eprintln!(
-            "metrics: hypervolume is a Monte-Carlo estimate ({reason}): {:e}, \
-             95% interval [{:e}, {:e}] from {samples} samples",
-            metrics.hv.value, ci95[0], ci95[1]
-        );
-    }
+    estimate_notice("metrics", &metrics.hv);
     if let Some(plot) = &args.plot {
         let names = csv
             .header
@@ -255,6 +241,25 @@ pub fn run(args: MetricsArgs) -> anyhow::Result<()> {
     };
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
+}
+
+/// One stderr line when a hypervolume is a Monte-Carlo estimate, with its
+/// reason and 95% interval. Also in the JSON; said here so an estimate is
+/// never taken for the exact value by someone reading only the terminal.
+pub(crate) fn estimate_notice(verb: &str, hv: &crate::eval::HvResult) {
+    if let HvMethod::MonteCarlo {
+        ci95,
+        samples,
+        reason,
+        ..
+    } = &hv.method
+    {
+        eprintln!(
+            "{verb}: hypervolume is a Monte-Carlo estimate ({reason}): {:e}, \
+             95% interval [{:e}, {:e}] from {samples} samples",
+            hv.value, ci95[0], ci95[1]
+        );
+    }
 }
 
 fn known_front_metrics(

@@ -14,13 +14,22 @@
 //!   (morl-baselines bug #66 raised an obscure `IndexError` there), and so is
 //!   any NaN or infinite coordinate.
 //!
-//! Exact algorithms (all O(n log n) preprocessing: shift by `r`, drop points
-//! not beyond it, sort):
+//! Exact algorithms, after O(n log n) preprocessing (shift by `r`, drop
+//! points not beyond it, sort in place):
 //! * d = 1: the largest coordinate;
 //! * d = 2: sweep, O(n log n) ([`sweep2d`]);
-//! * d = 3: dimension sweep with a balanced tree, O(n log n) ([`sweep3d`]);
-//! * d ≥ 4: WFG (While, Bradstreet, Barone 2012) on the non-dominated set,
-//!   with the 3-d sweep as its base case ([`wfg`]).
+//! * d = 3: dimension sweep over a rank-indexed staircase, O(n log n)
+//!   ([`sweep3d`], [`staircase`]);
+//! * d = 4: sweep along the fourth objective with each point's 3-d
+//!   contribution, after HV4D+, O(n²) ([`sweep4d`]); it skips dominated
+//!   points itself, so no Pareto filter runs first;
+//! * d ≥ 5: WFG (While, Bradstreet, Barone 2012) on the non-dominated set,
+//!   with the 4-d sweep as its base case ([`wfg`]).
+//!
+//! The low dimensions are where most calls are (2–4 objectives), on fronts
+//! of tens to hundreds of points, so the preparation is part of the speed:
+//! the input is read once into one flat buffer, sorted there as fixed-size
+//! rows, and handed to the kernel without further copies.
 //!
 //! For fronts too large for exact computation, [`hypervolume_with`] can
 //! fall back to (or be told to use) a seeded Monte-Carlo estimate with a 95%
@@ -28,13 +37,17 @@
 //! Each sample's "is it dominated?" goes through a k-d tree of the front
 //! ([`crate::dominance::index`]), so the estimate's cost grows far slower
 //! than the front. `Auto` skips WFG outright when its work is certain to
-//! exceed the budget (n(n−1)/2 units at least, see [`HvStrategy::Auto`]).
+//! exceed the budget (n(n−1)/2 units at least for d ≥ 5, see
+//! [`HvStrategy::Auto`]).
 //! [`hypervolume_reporting`] reports the progress of the long stages.
 
+mod budget;
 mod monte_carlo;
 mod rows;
+mod staircase;
 mod sweep2d;
 mod sweep3d;
+mod sweep4d;
 mod wfg;
 
 use serde::{Deserialize, Serialize};
@@ -56,7 +69,9 @@ pub enum ExactAlgorithm {
     Sweep2d,
     /// 3-d dimension sweep.
     Sweep3d,
-    /// WFG with a 3-d sweep base case.
+    /// 4-d sweep of 3-d contributions.
+    Sweep4d,
+    /// WFG with a 4-d sweep base case.
     Wfg,
 }
 
@@ -91,7 +106,7 @@ pub struct HvResult {
     /// Exact or Monte-Carlo, with details.
     pub method: HvMethod,
     /// Points that entered the computation: beyond the reference point and,
-    /// for d ≥ 4, non-dominated.
+    /// for d ≥ 4, non-dominated (one copy of duplicates).
     pub points_used: usize,
 }
 
@@ -110,13 +125,14 @@ pub enum HvStrategy {
     Exact,
     /// Always the Monte-Carlo estimate.
     MonteCarlo,
-    /// Exact unless WFG's work counter exceeds `work_budget`, then the
+    /// Exact unless the work counter exceeds `work_budget`, then the
     /// estimate. The counter depends only on the input, so the choice is
     /// deterministic (not a wall-clock timeout). With n non-dominated points
-    /// beyond the reference (d ≥ 4) the counter reaches at least n(n−1)/2,
-    /// so when that exceeds the budget the estimate is used at once, without
-    /// spending the budget first (same result, sooner). d ≤ 3 is always
-    /// exact (O(n log n)).
+    /// beyond the reference (d ≥ 5) WFG's counter reaches at least
+    /// n(n−1)/2, so when that exceeds the budget the estimate is used at
+    /// once, without spending the budget first (same result, sooner). d ≤ 3
+    /// is always exact (O(n log n)); d = 4 (O(n²)) counts the 4-d sweep's
+    /// scans of its live set, which has no such floor.
     Auto {
         /// Work units (rows limited + dominance comparisons) allowed.
         work_budget: u64,
@@ -168,12 +184,13 @@ impl Default for HvOptions {
 }
 
 /// Points shifted so the reference is the origin, with the points not
-/// strictly beyond it removed, sorted by `rows::cmp_desc_last_first` (and
-/// non-dominated when `d ≥ 4`).
+/// strictly beyond it removed, sorted by `rows::cmp_desc_last_first` (and,
+/// when `filtered`, non-dominated without duplicates).
 struct Prepared {
     d: usize,
     n: usize,
     rows: Vec<f64>,
+    filtered: bool,
 }
 
 fn prepare<P: AsRef<[f64]>>(
@@ -184,8 +201,10 @@ fn prepare<P: AsRef<[f64]>>(
     prepare_with(points, reference, false, progress)
 }
 
-/// [`prepare`], skipping the d ≥ 4 filter for points known to be
-/// non-dominated (those beyond the reference are then non-dominated too).
+/// [`prepare`]; for d ≥ 5 it runs the Pareto filter WFG needs unless the
+/// points are known to be non-dominated (those beyond the reference are then
+/// non-dominated too). d ≤ 4 is never filtered: the kernels ignore dominated
+/// points at less cost than the filter.
 fn prepare_with<P: AsRef<[f64]>>(
     points: &[P],
     reference: &[f64],
@@ -195,31 +214,58 @@ fn prepare_with<P: AsRef<[f64]>>(
     check_vectors("reference point", &[reference], reference.len())?;
     let d = reference.len();
     check_vectors("front point", points, d)?;
-    let mut shifted = Vec::with_capacity(points.len() * d);
-    let mut n = 0;
+    let mut rows = Vec::with_capacity(points.len() * d);
     for p in points {
         let p = p.as_ref();
         if p.iter().zip(reference).all(|(x, r)| x > r) {
-            shifted.extend(p.iter().zip(reference).map(|(x, r)| x - r));
-            n += 1;
+            rows.extend(p.iter().zip(reference).map(|(x, r)| x - r));
         }
     }
-    let mut idx = Vec::new();
-    let rows = if d >= 4 && !non_dominated {
-        // WFG needs the non-dominated set; the sort-and-scan of `rows` would
-        // be quadratic on a large front, the indexed filter is not.
-        let all: Vec<&[f64]> = shifted.chunks_exact(d).collect();
-        let kept = dominance::non_dominated_reporting(&all, d, progress);
-        let mut front = Vec::with_capacity(kept.len() * d);
-        for &i in &kept {
-            front.extend_from_slice(all[i]);
-        }
-        n = kept.len();
-        rows::sort_rows(&front, n, d, &mut idx)
-    } else {
-        rows::sort_rows(&shifted, n, d, &mut idx)
+    let mut prep = Prepared {
+        d,
+        n: rows.len() / d,
+        rows,
+        filtered: non_dominated,
     };
-    Ok(Prepared { d, n, rows })
+    match d {
+        1 => {}
+        2 => rows::sort_fixed::<2>(&mut prep.rows),
+        3 => rows::sort_fixed::<3>(&mut prep.rows),
+        4 => rows::sort_fixed::<4>(&mut prep.rows),
+        _ if non_dominated => rows::sort_in_place(&mut prep.rows, d),
+        _ => filter(&mut prep, progress),
+    }
+    Ok(prep)
+}
+
+/// Fronts up to this size are filtered by sort-and-scan, larger ones by the
+/// indexed filter (the crossing point measured at d = 5, docs/BENCHMARKS.md).
+const SMALL_FRONT: usize = 256;
+
+/// Keeps the non-dominated rows of `prep` (one copy of duplicates), sorted.
+fn filter(prep: &mut Prepared, progress: &dyn Progress) {
+    let d = prep.d;
+    if prep.n <= SMALL_FRONT {
+        // Sort and scan: quadratic, but on a small front cheaper than
+        // building the index.
+        let (mut idx, mut kept, mut work) = (Vec::new(), Vec::new(), 0);
+        prep.n = rows::sort_nondominated(&prep.rows, prep.n, d, &mut idx, &mut kept, &mut work);
+        prep.rows = kept;
+        prep.filtered = true;
+        return;
+    }
+    // The sort-and-scan would be quadratic on a large front, the indexed
+    // filter is not.
+    let all: Vec<&[f64]> = prep.rows.chunks_exact(d).collect();
+    let kept = dominance::non_dominated_reporting(&all, d, progress);
+    let mut front = Vec::with_capacity(kept.len() * d);
+    for &i in &kept {
+        front.extend_from_slice(all[i]);
+    }
+    rows::sort_in_place(&mut front, d);
+    prep.n = kept.len();
+    prep.rows = front;
+    prep.filtered = true;
 }
 
 fn exact(
@@ -227,8 +273,9 @@ fn exact(
     threads: usize,
     budget: Option<u64>,
     progress: &dyn Progress,
-) -> Result<HvResult, wfg::OverBudget> {
-    let Prepared { d, n, ref rows } = *prep;
+) -> Result<HvResult, budget::OverBudget> {
+    let Prepared { d, n, ref rows, .. } = *prep;
+    let mut points_used = n;
     let (value, algorithm) = if n == 0 {
         (0.0, ExactAlgorithm::Trivial)
     } else if n == 1 || d == 1 {
@@ -240,13 +287,21 @@ fn exact(
     } else if d == 2 {
         (sweep2d::area_sorted(rows), ExactAlgorithm::Sweep2d)
     } else if d == 3 {
-        let mut stair = sweep3d::Staircase::default();
+        let mut scratch = sweep3d::Scratch::default();
         (
-            sweep3d::volume_sorted(rows, &mut stair),
+            sweep3d::volume_sorted(rows.as_chunks().0, &mut scratch),
             ExactAlgorithm::Sweep3d,
         )
+    } else if d == 4 {
+        let budget = budget::Budget::new(budget);
+        let mut meter = budget::Meter::new(&budget);
+        let (v, kept) =
+            sweep4d::Sweep4d::default().volume_sorted(rows.as_chunks().0, &mut meter)?;
+        meter.flush()?;
+        points_used = kept;
+        (v, ExactAlgorithm::Sweep4d)
     } else {
-        let budget = wfg::Budget::new(budget);
+        let budget = budget::Budget::new(budget);
         (
             wfg::volume(rows, n, d, threads, &budget, progress)?,
             ExactAlgorithm::Wfg,
@@ -255,17 +310,22 @@ fn exact(
     Ok(HvResult {
         value,
         method: HvMethod::Exact { algorithm },
-        points_used: n,
+        points_used,
     })
 }
 
 fn monte_carlo(
-    prep: &Prepared,
+    prep: &mut Prepared,
     samples: u64,
     seed: u64,
     reason: &str,
     progress: &dyn Progress,
 ) -> HvResult {
+    if prep.d >= 4 && !prep.filtered {
+        // Same estimate either way (dominated points hit nothing new and do
+        // not widen the box); filtered, `points_used` keeps its meaning.
+        filter(prep, progress);
+    }
     let (value, ci95) = monte_carlo::estimate(&prep.rows, prep.n, prep.d, samples, seed, progress);
     HvResult {
         value,
@@ -292,7 +352,7 @@ pub fn hypervolume<P: AsRef<[f64]>>(points: &[P], reference: &[f64]) -> Result<f
     match exact(&prep, 1, None, &Silent) {
         Ok(r) => Ok(r.value),
         // Unreachable without a budget; reported rather than panicking.
-        Err(wfg::OverBudget) => Err(MetricError::InvalidArgument(
+        Err(budget::OverBudget) => Err(MetricError::InvalidArgument(
             "hypervolume: work budget exceeded".into(),
         )),
     }
@@ -310,8 +370,8 @@ pub fn hypervolume_monte_carlo<P: AsRef<[f64]>>(
             "Monte-Carlo hypervolume needs at least one sample".into(),
         ));
     }
-    let prep = prepare(points, reference, &Silent)?;
-    Ok(monte_carlo(&prep, samples, seed, "requested", &Silent))
+    let mut prep = prepare(points, reference, &Silent)?;
+    Ok(monte_carlo(&mut prep, samples, seed, "requested", &Silent))
 }
 
 /// Hypervolume by the strategy in `options`; the result says which method
@@ -325,7 +385,7 @@ pub fn hypervolume_with<P: AsRef<[f64]>>(
 }
 
 /// [`hypervolume_with`], reporting the progress of its stages: the Pareto
-/// filter for d ≥ 4 ([`crate::dominance::FILTER_STAGE`]), [`WFG_STAGE`] or
+/// filter for d ≥ 5 ([`crate::dominance::FILTER_STAGE`]), [`WFG_STAGE`] or
 /// [`MONTE_CARLO_STAGE`].
 pub fn hypervolume_reporting<P: AsRef<[f64]>>(
     points: &[P],
@@ -338,56 +398,69 @@ pub fn hypervolume_reporting<P: AsRef<[f64]>>(
             "Monte-Carlo hypervolume needs at least one sample".into(),
         ));
     }
-    let prep = prepare_with(points, reference, options.non_dominated, progress)?;
+    let mut prep = prepare_with(points, reference, options.non_dominated, progress)?;
     let threads = options.threads.max(1);
-    let estimate =
-        |reason: &str| monte_carlo(&prep, options.samples, options.seed, reason, progress);
+    let (samples, seed) = (options.samples, options.seed);
     match options.strategy {
-        HvStrategy::MonteCarlo => Ok(estimate("requested")),
-        HvStrategy::Exact => exact(&prep, threads, None, progress).map_err(|wfg::OverBudget| {
+        HvStrategy::MonteCarlo => Ok(monte_carlo(&mut prep, samples, seed, "requested", progress)),
+        HvStrategy::Exact => exact(&prep, threads, None, progress).map_err(|budget::OverBudget| {
             MetricError::InvalidArgument("hypervolume: work budget exceeded".into())
         }),
         HvStrategy::Auto { work_budget } => {
             let floor = wfg_work_floor(&prep);
             if floor > work_budget {
-                return Ok(estimate(&format!(
+                let reason = format!(
                     "exact WFG needs at least n(n-1)/2 = {floor} work units for n = {} \
                      non-dominated points, more than its budget of {work_budget}",
                     prep.n
-                )));
+                );
+                return Ok(monte_carlo(&mut prep, samples, seed, &reason, progress));
             }
             match exact(&prep, threads, Some(work_budget), progress) {
                 Ok(r) => Ok(r),
-                Err(wfg::OverBudget) => Ok(estimate(&format!(
-                    "exact WFG exceeded its work budget of {work_budget} units"
-                ))),
+                Err(budget::OverBudget) => {
+                    let reason = format!(
+                        "exact {} exceeded its work budget of {work_budget} units",
+                        if prep.d == 4 { "4-d sweep" } else { "WFG" }
+                    );
+                    Ok(monte_carlo(&mut prep, samples, seed, &reason, progress))
+                }
             }
         }
     }
 }
 
-/// A lower bound on WFG's work counter, known before starting: at the top
-/// level, term i limits all i earlier rows (no earlier row can cover a row's
-/// projection, since that row would then weakly dominate it, and the set is
-/// non-dominated without duplicates), so the counter reaches at least
+/// A lower bound on WFG's work counter (d ≥ 5), known before starting: at
+/// the top level, term i limits all i earlier rows (no earlier row can cover
+/// a row's projection, since that row would then weakly dominate it, and the
+/// set is non-dominated without duplicates), so the counter reaches at least
 /// 0 + 1 + … + (n−1). When this exceeds the budget, WFG is certain to run
-/// out, and `Auto` skips it instead of spending the budget first.
+/// out, and `Auto` skips it instead of spending the budget first. The 4-d
+/// sweep has no such floor (a point's scan can stop at once).
 fn wfg_work_floor(prep: &Prepared) -> u64 {
-    if prep.d < 4 || prep.n < 2 {
+    if prep.d < 5 || prep.n < 2 {
         return 0;
     }
     let n = prep.n as u64;
     n.saturating_mul(n - 1) / 2
 }
 
-/// Work units WFG spends on a front (for calibrating budgets and benches).
+/// Work units the exact computation spends on a front (for calibrating
+/// budgets and benches): WFG's for d ≥ 5, the 4-d sweep's for d = 4, the
+/// number of points for d ≤ 3.
 pub fn exact_work<P: AsRef<[f64]>>(points: &[P], reference: &[f64]) -> Result<u64, MetricError> {
     let prep = prepare(points, reference, &Silent)?;
     if prep.d < 4 || prep.n < 2 {
         return Ok(prep.n as u64);
     }
-    let budget = wfg::Budget::new(None);
+    let budget = budget::Budget::new(None);
     // Without a limit the computation cannot run out of budget.
-    let _ = wfg::volume(&prep.rows, prep.n, prep.d, 1, &budget, &Silent);
+    let _ = if prep.d == 4 {
+        let mut meter = budget::Meter::new(&budget);
+        let _ = sweep4d::Sweep4d::default().volume_sorted(prep.rows.as_chunks().0, &mut meter);
+        meter.flush()
+    } else {
+        wfg::volume(&prep.rows, prep.n, prep.d, 1, &budget, &Silent).map(|_| ())
+    };
     Ok(budget.used())
 }

@@ -58,6 +58,28 @@ pub(super) fn sort_nondominated(
     kept
 }
 
+/// Sorts the rows of a flat set with `D` columns in place by
+/// [`cmp_desc_last_first`]. The coordinates must be finite and positive (the
+/// shifted points), so `total_cmp` orders them like `<` without NaN checks,
+/// and with `D` known the comparison unrolls.
+pub(super) fn sort_fixed<const D: usize>(flat: &mut [f64]) {
+    flat.as_chunks_mut::<D>().0.sort_unstable_by(|a, b| {
+        for k in (0..D).rev() {
+            let o = b[k].total_cmp(&a[k]);
+            if o.is_ne() {
+                return o;
+            }
+        }
+        Ordering::Equal
+    });
+}
+
+/// [`sort_rows`] into the same buffer, for any number of columns.
+pub(super) fn sort_in_place(flat: &mut Vec<f64>, d: usize) {
+    let mut idx = Vec::new();
+    *flat = sort_rows(flat, flat.len() / d, d, &mut idx);
+}
+
 /// Sorts rows with [`cmp_desc_last_first`] without filtering.
 pub(super) fn sort_rows(src: &[f64], n: usize, d: usize, idx: &mut Vec<usize>) -> Vec<f64> {
     idx.clear();
