@@ -46,6 +46,7 @@ def train(
     resume: bool = False,
     overwrite: bool = False,
     quiet: bool = False,
+    threads: int | None = None,
     **overrides: Any,
 ) -> dict[str, Any]:
     """Trains a preference-conditioned policy with D3PO (``d3po-train
@@ -58,7 +59,9 @@ def train(
     hyper-parameters; ``config`` a TOML file of overrides; ``**overrides``
     hyper-parameters by name (``lr=1e-3, hidden=[64, 64]``), as ``--set``.
     ``options``: env options (``--option``). ``resume=True`` continues the
-    run saved in ``out`` up to ``steps`` in total.
+    run saved in ``out`` up to ``steps`` in total. ``threads``: threads that
+    step native envs and run the evaluations (default: one per core); the
+    results do not depend on it.
 
     A directory that holds a run (its ``checkpoint.json`` or ``model.d3po``)
     is refused with :class:`d3po.D3poError` unless ``resume=True`` continues
@@ -95,6 +98,7 @@ def train(
         args.append("--overwrite")
     if quiet:
         args.append("--quiet")
+    args += _threads(threads)
     _native.run(args)
     report = json.loads((out / "eval.json").read_text())
     report["run_dir"] = str(out)
@@ -113,6 +117,7 @@ def evaluate(
     options: Mapping[str, Any] | None = None,
     out: str | os.PathLike[str] | None = None,
     plot: str | os.PathLike[str] | None = None,
+    threads: int | None = None,
 ) -> dict[str, Any]:
     """Evaluates a model file (``d3po-train eval``) and returns the full
     report: ``metrics`` (``hv``, ``eu``, sparsity, …), ``front``, every
@@ -122,6 +127,8 @@ def evaluate(
     discounted) or ``"authors"`` (1024 Dirichlet ω × 1 episode,
     undiscounted). ``env`` defaults to the one the model was trained on.
     ``out`` also writes the report as JSON, ``plot`` the front as SVG.
+    ``threads``: threads that run the episodes (default: one per core); the
+    report does not depend on it.
     """
     with tempfile.TemporaryDirectory(prefix="d3po-eval-") as tmp:
         target = Path(out) if out is not None else Path(tmp) / "eval.json"
@@ -137,5 +144,14 @@ def evaluate(
         if plot is not None:
             args += ["--plot", str(plot)]
         args += _options(options)
+        args += _threads(threads)
         _native.run(args)
         return json.loads(target.read_text())
+
+
+def _threads(threads: int | None) -> list[str]:
+    if threads is None:
+        return []
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise ValueError(f"threads must be a positive integer, not {threads!r}")
+    return ["--threads", str(threads)]

@@ -34,6 +34,10 @@ def test_evaluate_both_protocols(dst_run: dict) -> None:
     authors = d3po.evaluate(model, protocol="authors", prefs=64)
     assert paper["protocol"]["name"] == "paper" and len(paper["preferences"]) == 100
     assert authors["protocol"]["name"] == "authors" and len(authors["preferences"]) == 64
+    assert d3po.evaluate(model, protocol="paper", threads=1) == paper == d3po.evaluate(model, threads=2)
+    for bad in (0, -1, 1.5, True):
+        with pytest.raises(ValueError, match="threads must be a positive integer"):
+            d3po.evaluate(model, threads=bad)
     for r in (paper, authors):
         m = r["metrics"]
         assert metrics.hypervolume(r["front"], m["ref_point"]) == pytest.approx(m["hv"]["value"], rel=1e-12)
@@ -41,7 +45,8 @@ def test_evaluate_both_protocols(dst_run: dict) -> None:
 
 
 def test_training_is_reproducible_from_its_seed(dst_run: dict, tmp_path: Path) -> None:
-    again = d3po.train("deep-sea-treasure-v0", 20_000, seed=101, out=tmp_path / "again", quiet=True)
+    # With another thread count, too: threads change no result.
+    again = d3po.train("deep-sea-treasure-v0", 20_000, seed=101, out=tmp_path / "again", quiet=True, threads=3)
     assert again["returns"] == dst_run["returns"]
     a = (Path(dst_run["run_dir"]) / "model.d3po").read_bytes()
     assert (tmp_path / "again" / "model.d3po").read_bytes() == a

@@ -87,10 +87,23 @@ def test_command_line_of_a_run():
                    "--seed", "0", "--set", 'scalarization="es"', "--set", "hidden=[32, 32]",
                    "--set", "norm_obs=false", "--set", "lr=1e-05",
                    "--option", "float_state=true", "--option", "n=3",
-                   "--out", "o/deep-sea-treasure-v0__paper/seed0", "--quiet"]
+                   "--out", "o/deep-sea-treasure-v0__paper/seed0", "--threads", "1", "--quiet"]
     assert one_run.train_command(run, ["CLI"], resume=True) == [
         "CLI", "train", "--env", "deep-sea-treasure-v0", "--steps", "100",
-        "--resume", "o/deep-sea-treasure-v0__paper/seed0", "--quiet"]
+        "--resume", "o/deep-sea-treasure-v0__paper/seed0", "--threads", "1", "--quiet"]
+
+
+def test_a_run_uses_the_cpus_ray_reserves_for_it_as_threads():
+    (run,) = spec_with(cpus_per_run=2.5).runs()
+    assert run.threads == 2
+    train = one_run.train_command(run, ["CLI"], resume=False)
+    evaluate = one_run.eval_command(run, ["CLI"], "paper", Path("e.json"))
+    for cmd in (train, evaluate, one_run.train_command(run, ["CLI"], resume=True)):
+        assert cmd[cmd.index("--threads") + 1] == "2", cmd
+    # Not part of what the run is: a finished run is found again with
+    # another cpus_per_run.
+    (other,) = spec_with(cpus_per_run=1).runs()
+    assert one_run.identity(run) == one_run.identity(other)
 
 
 def test_cli_prefix_from_the_environment(monkeypatch):

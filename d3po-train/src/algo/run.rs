@@ -51,7 +51,7 @@ pub trait Evaluator {
         &mut self,
         trainer: &Trainer,
         protocol: &Protocol,
-        stop: &dyn Fn() -> bool,
+        stop: &(dyn Fn() -> bool + Sync),
     ) -> anyhow::Result<Evaluation<Self::Report>>;
 }
 
@@ -66,7 +66,7 @@ impl Evaluator for PolicyEvaluator {
         &mut self,
         trainer: &Trainer,
         protocol: &Protocol,
-        stop: &dyn Fn() -> bool,
+        stop: &(dyn Fn() -> bool + Sync),
     ) -> anyhow::Result<Evaluation<EvalReport>> {
         let (prefs, episodes) = (trainer.cfg.eval_prefs, trainer.cfg.eval_episodes);
         let report = trainer.evaluate_until(protocol, prefs, episodes, stop)?;
@@ -171,7 +171,11 @@ impl<E: Evaluator, O: RunOutput<E::Report>> RunLoop<E, O> {
     /// Runs to the end or to a stop request (`stop()` is polled between
     /// updates and during evaluations). `fresh`: a new run, whose starting
     /// state is saved first.
-    pub fn run(&mut self, fresh: bool, stop: &dyn Fn() -> bool) -> anyhow::Result<End<E::Report>> {
+    pub fn run(
+        &mut self,
+        fresh: bool,
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> anyhow::Result<End<E::Report>> {
         if fresh {
             self.output.save_checkpoint(&self.last_good)?;
         }
@@ -252,12 +256,15 @@ impl<E: Evaluator, O: RunOutput<E::Report>> RunLoop<E, O> {
     /// final report of a resumed run that had nothing left to do).
     pub fn evaluate_now(
         &mut self,
-        stop: &dyn Fn() -> bool,
+        stop: &(dyn Fn() -> bool + Sync),
     ) -> anyhow::Result<Evaluation<E::Report>> {
         self.evaluator.evaluate(&self.trainer, &self.protocol, stop)
     }
 
-    fn evaluate(&mut self, stop: &dyn Fn() -> bool) -> Result<Evaluation<E::Report>, Fault> {
+    fn evaluate(
+        &mut self,
+        stop: &(dyn Fn() -> bool + Sync),
+    ) -> Result<Evaluation<E::Report>, Fault> {
         self.evaluate_now(stop).map_err(|e| {
             if e.is::<EvaluationStopped>() {
                 Fault::Stopped
@@ -327,7 +334,7 @@ mod tests {
         asked_at: Vec<u64>,
         /// Sets the flag when asked after this update: a Ctrl-C arriving
         /// during that evaluation.
-        stop_when_asked_at: Option<(u64, std::rc::Rc<std::cell::Cell<bool>>)>,
+        stop_when_asked_at: Option<(u64, std::sync::Arc<std::sync::atomic::AtomicBool>)>,
     }
 
     impl Scripted {
@@ -347,10 +354,12 @@ mod tests {
             &mut self,
             t: &Trainer,
             _: &Protocol,
-            stop: &dyn Fn() -> bool,
+            stop: &(dyn Fn() -> bool + Sync),
         ) -> anyhow::Result<Evaluation<()>> {
-            if let Some((at, flag)) = &self.stop_when_asked_at {
-                flag.set(flag.get() || t.updates == *at);
+            if let Some((at, flag)) = &self.stop_when_asked_at
+                && t.updates == *at
+            {
+                flag.store(true, std::sync::atomic::Ordering::Relaxed);
             }
             if stop() {
                 return Err(EvaluationStopped.into());
@@ -523,7 +532,7 @@ mod tests {
     /// resumed from there redoes it and evaluates it.
     #[test]
     fn a_stop_during_an_evaluation_commits_the_update_before() {
-        let flag = std::rc::Rc::new(std::cell::Cell::new(false));
+        let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
         let mut evaluator = Scripted::new(&[1.0, 2.0]);
         evaluator.stop_when_asked_at = Some((4, flag.clone()));
         let mut r = RunLoop::new(
@@ -534,7 +543,9 @@ mod tests {
             evaluator,
             Recorder::default(),
         );
-        let end = r.run(true, &|| flag.get()).unwrap();
+        let end = r
+            .run(true, &|| flag.load(std::sync::atomic::Ordering::Relaxed))
+            .unwrap();
         assert!(
             matches!(
                 end,

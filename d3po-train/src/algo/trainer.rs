@@ -5,6 +5,9 @@
 //! Determinism: everything random draws from one ChaCha8 stream seeded by
 //! `seed` (envs are reset with `seed + i`), and the maths is single-threaded,
 //! so a seed and a config reproduce the metrics log exactly on one machine.
+//! [`Trainer::set_threads`] steps native envs and evaluation episodes on
+//! worker threads without changing a bit: each env and each preference's
+//! episodes are computed alone, and their results gathered in index order.
 
 use super::agent::{Actor, Critic, Head};
 use super::buffer::Rollout;
@@ -16,7 +19,9 @@ use super::rows::Rows;
 use super::update::{Learner, UpdateStats};
 use crate::env::{ActionSpace, BatchActions, EnvOptions, EnvSpec, VectorEnv, make};
 use crate::eval::MetricError;
-use crate::eval::policy_eval::{EvalReport, EvaluationStopped, Protocol, evaluate_until, step_cap};
+use crate::eval::policy_eval::{
+    EvalReport, EvaluationStopped, Protocol, evaluate_threads, step_cap,
+};
 use crate::eval::weights::PreferenceSet;
 use crate::nn::MlpCache;
 use anyhow::{Context, ensure};
@@ -79,6 +84,8 @@ pub struct Trainer {
     start_steps: u64,
     rollout_seconds: f64,
     update_seconds: f64,
+    /// Threads for env steps and evaluation episodes.
+    threads: usize,
 }
 
 impl Trainer {
@@ -143,7 +150,23 @@ impl Trainer {
             start_steps: 0,
             rollout_seconds: 0.0,
             update_seconds: 0.0,
+            threads: 1,
         })
+    }
+
+    /// Steps the native envs and runs evaluation episodes on `threads`
+    /// threads (1, the default: this thread only). Results do not depend on
+    /// it; see the module docs.
+    pub fn set_threads(&mut self, threads: usize) -> anyhow::Result<()> {
+        ensure!(threads >= 1, "threads must be at least 1");
+        self.venv.set_threads(threads)?;
+        self.threads = threads;
+        Ok(())
+    }
+
+    /// Threads for env steps and evaluation episodes.
+    pub fn threads(&self) -> usize {
+        self.threads
     }
 
     /// The network inputs, one row `[normalised obs, ω]` per row of raw
@@ -427,11 +450,11 @@ impl Trainer {
         protocol: &Protocol,
         prefs: usize,
         episodes: usize,
-        stop: &dyn Fn() -> bool,
+        stop: &(dyn Fn() -> bool + Sync),
     ) -> anyhow::Result<EvalReport> {
         let bytes = self.export()?;
         let mut storage = vec![0f32; bytes.len() / 4];
-        let mut policy = d3po_infer::Policy::from_bytes_into(&bytes, &mut storage)
+        let policy = d3po_infer::Policy::from_bytes_into(&bytes, &mut storage)
             .map_err(|e| anyhow::anyhow!("exported model: {e}"))?;
         let set = PreferenceSet::Energy {
             count: prefs,
@@ -442,12 +465,13 @@ impl Trainer {
             w => w?,
         };
         let (id, options) = (self.run.env_id.clone(), self.run.env_options.clone());
-        let mut report = evaluate_until(
+        let mut report = evaluate_threads(
             || Ok(make(&id, options.clone())?),
-            &mut policy,
+            &policy,
             &weights,
             episodes,
             protocol,
+            self.threads,
             stop,
         )?;
         report.preference_set = Some(set);

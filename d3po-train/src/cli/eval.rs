@@ -2,7 +2,7 @@
 //! saved model, run by d3po-infer exactly as a deployment would.
 
 use crate::env::{EnvOptions, make};
-use crate::eval::policy_eval::{CheckedModel, Protocol, evaluate, evaluate_protocol};
+use crate::eval::policy_eval::{CheckedModel, Protocol, evaluate_threads};
 use crate::eval::weights::PreferenceSet;
 use anyhow::{Context, ensure};
 use clap::{Args, ValueEnum};
@@ -58,6 +58,10 @@ pub struct EvalArgs {
     /// No summary on stdout (the report goes to `--out` only).
     #[arg(long)]
     quiet: bool,
+    /// Threads that run the episodes (default: one per core); the report does
+    /// not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    threads: Option<u32>,
 }
 
 /// Runs `eval`.
@@ -78,7 +82,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let checked = CheckedModel::load(&args.model, args.env.as_deref(), &options)?;
     let (id, spec) = (checked.env_id.clone(), checked.spec.clone());
     let mut storage = vec![0f32; checked.bytes.len() / 4 + 1];
-    let mut policy = d3po_infer::Policy::from_bytes_into(&checked.bytes, &mut storage)
+    let policy = d3po_infer::Policy::from_bytes_into(&checked.bytes, &mut storage)
         .map_err(|e| anyhow::anyhow!("{}: {e}", args.model.display()))?;
     if !checked.trained_on.is_empty() && checked.trained_on != id {
         eprintln!(
@@ -99,31 +103,29 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         protocol.ref_point = Some(r.clone());
     }
     let make_env = || Ok(make(&id, options.clone())?);
-    let report = if args.prefs.is_none() && args.episodes.is_none() {
-        evaluate_protocol(make_env, &mut policy, &protocol)?
-    } else {
-        let set = match (args.protocol, protocol.default_preferences()) {
-            (ProtocolArg::Paper, PreferenceSet::Energy { count, seed }) => PreferenceSet::Energy {
-                count: args.prefs.unwrap_or(count),
-                seed,
-            },
-            (_, PreferenceSet::Dirichlet { count, seed }) => PreferenceSet::Dirichlet {
-                count: args.prefs.unwrap_or(count),
-                seed,
-            },
-            (_, other) => other,
-        };
-        let weights = set.generate(spec.reward_dim())?;
-        let mut r = evaluate(
-            make_env,
-            &mut policy,
-            &weights,
-            args.episodes.unwrap_or(protocol.default_episodes()),
-            &protocol,
-        )?;
-        r.preference_set = Some(set);
-        r
+    // The protocol's own set, or its kind with `--prefs` points.
+    let set = match (args.protocol, protocol.default_preferences()) {
+        (ProtocolArg::Paper, PreferenceSet::Energy { count, seed }) => PreferenceSet::Energy {
+            count: args.prefs.unwrap_or(count),
+            seed,
+        },
+        (_, PreferenceSet::Dirichlet { count, seed }) => PreferenceSet::Dirichlet {
+            count: args.prefs.unwrap_or(count),
+            seed,
+        },
+        (_, other) => other,
     };
+    let weights = set.generate(spec.reward_dim())?;
+    let mut report = evaluate_threads(
+        make_env,
+        &policy,
+        &weights,
+        args.episodes.unwrap_or(protocol.default_episodes()),
+        &protocol,
+        super::train::threads_or_cores(args.threads),
+        &|| false,
+    )?;
+    report.preference_set = Some(set);
     if let Some(out) = &args.out {
         std::fs::write(out, serde_json::to_string_pretty(&report)?)
             .with_context(|| format!("writing {}", out.display()))?;

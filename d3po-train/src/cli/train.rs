@@ -119,6 +119,18 @@ pub struct TrainArgs {
     /// is refused.
     #[arg(long, conflicts_with = "resume")]
     overwrite: bool,
+    /// Threads that step native envs and run the evaluations' episodes
+    /// (default: one per core). The run's results do not depend on it.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    threads: Option<u32>,
+}
+
+/// `--threads`, or one per core when it is not given.
+pub(crate) fn threads_or_cores(threads: Option<u32>) -> usize {
+    threads.map_or_else(
+        || std::thread::available_parallelism().map_or(1, |n| n.get()),
+        |t| t as usize,
+    )
 }
 
 /// Preset (its values for the env) → TOML file → `--set` overrides → validated [`Config`]. A key the
@@ -237,7 +249,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
         "--steps {} is above the limit of {MAX_STEPS}",
         args.steps
     );
-    let (trainer, out, env_options) = match &args.resume {
+    let (mut trainer, out, env_options) = match &args.resume {
         Some(dir) => {
             let ckpt = Checkpoint::read(&dir.join("checkpoint.json"))?;
             if ckpt.env_id != args.env {
@@ -308,6 +320,7 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
             (Trainer::new(cfg, run)?, out, args.options.clone())
         }
     };
+    trainer.set_threads(threads_or_cores(args.threads))?;
     let cfg = trainer.cfg.clone();
     let seed = trainer.run.seed;
     let protocol = Protocol::paper(seed.wrapping_add(1_000_003));

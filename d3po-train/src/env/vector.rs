@@ -5,7 +5,16 @@
 //! "same-step" mode): the batch then holds the *reset* observation for that
 //! env, and the observation the episode ended on is kept in
 //! [`VectorEnv::final_obs`] so a trainer can bootstrap a truncated episode.
-//! Buffers are allocated once; a step allocates nothing.
+//! Buffers are allocated once; a step on one thread allocates nothing (on
+//! several, two vectors of one entry per thread).
+//!
+//! Native envs can be stepped on worker threads ([`VectorEnv::set_threads`]):
+//! the envs are split into as many contiguous groups as there are threads,
+//! each group stepped in env order, each env writing only its own slots, so
+//! the batch is the same bits whatever the thread count (an env's step
+//! depends on nothing but its own state and action).
+
+use rayon::prelude::*;
 
 use super::gym::{GymPool, StepBuffers};
 use super::{Action, ActionSpace, EnvError, EnvOptions, EnvSpec, MoEnv, registry};
@@ -35,11 +44,37 @@ pub struct EpisodeStats<'a> {
 
 /// Who simulates the envs.
 enum Backend {
-    /// Native envs, stepped in turn on this thread.
-    Native(Vec<Box<dyn MoEnv>>),
+    /// Native envs, stepped in turn on this thread or, with a pool, in
+    /// groups on its threads.
+    Native {
+        envs: Vec<Box<dyn MoEnv>>,
+        pool: Option<rayon::ThreadPool>,
+        choice: Choice,
+    },
     /// Python workers ([`gym`]), stepped in parallel; they auto-reset.
     Gym(Box<GymPool>),
 }
+
+/// Whether a pool's threads step the envs: handing a batch step to the
+/// threads and back costs ≈ 20 µs (measured on building-9d: 7 µs a batch step
+/// on this thread, 25 µs on a pool of 2), more than a cheap env's whole step
+/// and far less than a MuJoCo one's (Hopper, 4 envs: ≈ 290 µs). So the first
+/// [`CALIBRATION_STEPS`] batch steps run on this thread and are timed; the
+/// pool takes over when they averaged at least [`POOL_PAYS_FROM`]. It rests
+/// on a timing, so it may differ between runs; the batch it computes does not.
+#[derive(Clone, Copy, Debug, Default)]
+enum Choice {
+    #[default]
+    Measuring,
+    Serial,
+    Pooled,
+}
+
+/// Batch steps timed on this thread before [`Choice`] settles.
+const CALIBRATION_STEPS: u32 = 32;
+
+/// The mean batch step on this thread from which the pool is used.
+const POOL_PAYS_FROM: std::time::Duration = std::time::Duration::from_micros(60);
 
 /// A batch of environments with the same spec.
 pub struct VectorEnv {
@@ -65,6 +100,9 @@ pub struct VectorEnv {
     last_len: Vec<usize>,
     episodes: u64,
     ready: bool,
+    // Calibration of [`Choice`]: batch steps timed on this thread and their
+    // total time.
+    timed: (u32, std::time::Duration),
 }
 
 impl VectorEnv {
@@ -88,7 +126,16 @@ impl VectorEnv {
             }
         }
         let n = envs.len();
-        Self::with_backend(Backend::Native(envs), n, spec, gamma)
+        Self::with_backend(
+            Backend::Native {
+                envs,
+                pool: None,
+                choice: Choice::default(),
+            },
+            n,
+            spec,
+            gamma,
+        )
     }
 
     fn with_backend(envs: Backend, n: usize, spec: EnvSpec, gamma: f64) -> Result<Self, EnvError> {
@@ -119,6 +166,7 @@ impl VectorEnv {
             last_len: vec![0; n],
             episodes: 0,
             ready: false,
+            timed: (0, std::time::Duration::ZERO),
             spec,
         })
     }
@@ -138,6 +186,36 @@ impl VectorEnv {
         VectorEnv::new(envs, gamma)
     }
 
+    /// Steps native envs on `threads` worker threads (at most one per env;
+    /// 1 = on the calling thread). The batch does not depend on it. Python
+    /// workers are separate processes already: for them this does nothing.
+    pub fn set_threads(&mut self, threads: usize) -> Result<(), EnvError> {
+        if let Backend::Native { pool, choice, .. } = &mut self.envs {
+            *choice = Choice::Measuring;
+            let threads = threads.clamp(1, self.num_envs);
+            self.timed = (0, std::time::Duration::ZERO);
+            *pool = if threads == 1 {
+                None
+            } else {
+                let built = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .thread_name(|i| format!("d3po-env-{i}"))
+                    .build()
+                    .map_err(|e| EnvError::Other(format!("starting {threads} env threads: {e}")))?;
+                Some(built)
+            };
+        }
+        Ok(())
+    }
+
+    /// Threads that step the envs (1 for Python workers: they are processes).
+    pub fn threads(&self) -> usize {
+        match &self.envs {
+            Backend::Native { pool: Some(p), .. } => p.current_num_threads(),
+            _ => 1,
+        }
+    }
+
     /// Number of envs.
     pub fn num_envs(&self) -> usize {
         self.num_envs
@@ -146,7 +224,7 @@ impl VectorEnv {
     /// Process ids of the Python workers (empty for native envs).
     pub fn worker_pids(&self) -> Vec<u32> {
         match &self.envs {
-            Backend::Native(_) => Vec::new(),
+            Backend::Native { .. } => Vec::new(),
             Backend::Gym(pool) => pool.worker_pids(),
         }
     }
@@ -168,7 +246,7 @@ impl VectorEnv {
         let od = self.obs_dim;
         let seed_of = |i: usize| seed.map(|s| s.wrapping_add(i as u64));
         match &mut self.envs {
-            Backend::Native(envs) => {
+            Backend::Native { envs, .. } => {
                 for (i, env) in envs.iter_mut().enumerate() {
                     env.reset(seed_of(i), &mut self.obs[i * od..(i + 1) * od])?;
                 }
@@ -243,23 +321,49 @@ impl VectorEnv {
         let (od, rd) = (self.obs_dim, self.reward_dim);
         let act_dim = self.spec.action_space.len();
         match &mut self.envs {
-            Backend::Native(envs) => {
-                for (i, env) in envs.iter_mut().enumerate() {
-                    let action = match actions {
-                        BatchActions::Discrete(a) => Action::Discrete(a[i]),
-                        BatchActions::Continuous(v) => {
-                            Action::Continuous(&v[i * act_dim..(i + 1) * act_dim])
-                        }
+            Backend::Native { envs, pool, choice } => {
+                // On the pool or not: see [`Choice`].
+                let (steps, spent) = self.timed;
+                if matches!(choice, Choice::Measuring) && steps >= CALIBRATION_STEPS {
+                    *choice = if spent >= POOL_PAYS_FROM * steps {
+                        Choice::Pooled
+                    } else {
+                        Choice::Serial
                     };
-                    let obs = &mut self.obs[i * od..(i + 1) * od];
-                    let reward = &mut self.rewards[i * rd..(i + 1) * rd];
-                    let info = env.step(action, obs, reward)?;
-                    self.terminated[i] = info.terminated;
-                    self.truncated[i] = info.truncated;
-                    if info.done() {
-                        self.final_obs[i * od..(i + 1) * od].copy_from_slice(obs);
-                        env.reset(None, obs)?;
+                }
+                let pooled = match (*choice, &pool) {
+                    (Choice::Pooled, Some(p)) => Some(p),
+                    _ => None,
+                };
+                let started = std::time::Instant::now();
+                let mut group = Group {
+                    first: 0,
+                    envs,
+                    obs: &mut self.obs,
+                    rewards: &mut self.rewards,
+                    final_obs: &mut self.final_obs,
+                    terminated: &mut self.terminated,
+                    truncated: &mut self.truncated,
+                };
+                match pooled {
+                    None => group.step(actions, (od, rd, act_dim))?,
+                    Some(pool) => {
+                        let per = self.num_envs.div_ceil(pool.current_num_threads());
+                        let groups = group.split(per, (od, rd));
+                        // Every group runs to its end; the error reported is
+                        // the one of the lowest env index, as on one thread.
+                        let errors: Vec<Result<(), EnvError>> = pool.install(|| {
+                            groups
+                                .into_par_iter()
+                                .map(|mut g| g.step(actions, (od, rd, act_dim)))
+                                .collect()
+                        });
+                        errors.into_iter().collect::<Result<(), EnvError>>()?;
                     }
+                }
+                if matches!(choice, Choice::Measuring) && pool.is_some() {
+                    self.timed.0 += 1;
+                    self.timed.1 += started.elapsed();
                 }
             }
             Backend::Gym(pool) => pool.step(
@@ -350,5 +454,162 @@ impl VectorEnv {
     /// Episodes finished since construction.
     pub fn episodes_finished(&self) -> u64 {
         self.episodes
+    }
+}
+
+/// Consecutive native envs from `first` on, with their slots of the batch.
+struct Group<'a> {
+    first: usize,
+    envs: &'a mut [Box<dyn MoEnv>],
+    obs: &'a mut [f64],
+    rewards: &'a mut [f64],
+    final_obs: &'a mut [f64],
+    terminated: &'a mut [bool],
+    truncated: &'a mut [bool],
+}
+
+impl<'a> Group<'a> {
+    /// Cuts the group into groups of `per` envs (the last may be shorter).
+    fn split(self, per: usize, (od, rd): (usize, usize)) -> Vec<Group<'a>> {
+        let mut out = Vec::new();
+        let mut rest = self;
+        while rest.envs.len() > per {
+            let (envs, envs_b) = rest.envs.split_at_mut(per);
+            let (obs, obs_b) = rest.obs.split_at_mut(per * od);
+            let (rewards, rewards_b) = rest.rewards.split_at_mut(per * rd);
+            let (final_obs, final_b) = rest.final_obs.split_at_mut(per * od);
+            let (terminated, term_b) = rest.terminated.split_at_mut(per);
+            let (truncated, trunc_b) = rest.truncated.split_at_mut(per);
+            out.push(Group {
+                first: rest.first,
+                envs,
+                obs,
+                rewards,
+                final_obs,
+                terminated,
+                truncated,
+            });
+            rest = Group {
+                first: rest.first + per,
+                envs: envs_b,
+                obs: obs_b,
+                rewards: rewards_b,
+                final_obs: final_b,
+                terminated: term_b,
+                truncated: trunc_b,
+            };
+        }
+        out.push(rest);
+        out
+    }
+
+    /// Steps the group's envs in order, resetting those whose episode ends.
+    fn step(
+        &mut self,
+        actions: BatchActions<'_>,
+        (od, rd, act_dim): (usize, usize, usize),
+    ) -> Result<(), EnvError> {
+        for (j, env) in self.envs.iter_mut().enumerate() {
+            let i = self.first + j;
+            let action = match actions {
+                BatchActions::Discrete(a) => Action::Discrete(a[i]),
+                BatchActions::Continuous(v) => {
+                    Action::Continuous(&v[i * act_dim..(i + 1) * act_dim])
+                }
+            };
+            let obs = &mut self.obs[j * od..(j + 1) * od];
+            let reward = &mut self.rewards[j * rd..(j + 1) * rd];
+            let info = env.step(action, obs, reward)?;
+            self.terminated[j] = info.terminated;
+            self.truncated[j] = info.truncated;
+            if info.done() {
+                self.final_obs[j * od..(j + 1) * od].copy_from_slice(obs);
+                env.reset(None, obs)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Every slot of the batch after each of `steps` random batch steps.
+    fn trace(id: &str, n: usize, threads: usize, choice: Choice, steps: usize) -> Vec<u64> {
+        let mut v = VectorEnv::make(id, &EnvOptions::default(), n, 0.99).unwrap();
+        v.set_threads(threads).unwrap();
+        if let Backend::Native { choice: c, .. } = &mut v.envs {
+            *c = choice;
+        }
+        v.reset(Some(5)).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let mut out = Vec::new();
+        for _ in 0..steps {
+            match v.spec().action_space.clone() {
+                ActionSpace::Discrete { n: k } => {
+                    let a: Vec<usize> = (0..n).map(|_| rng.random_range(0..k)).collect();
+                    v.step(BatchActions::Discrete(&a)).unwrap();
+                }
+                ActionSpace::Box(b) => {
+                    let a: Vec<f64> = (0..n * b.dim())
+                        .map(|_| rng.random_range(-1.0..1.0))
+                        .collect();
+                    v.step(BatchActions::Continuous(&a)).unwrap();
+                }
+            }
+            let bits = v.obs().iter().chain(v.rewards()).map(|x| x.to_bits());
+            out.extend(bits);
+            for i in 0..n {
+                out.push(u64::from(v.terminated()[i]) | u64::from(v.truncated()[i]) << 1);
+                if let Some(f) = v.final_obs(i) {
+                    out.extend(f.iter().map(|x| x.to_bits()));
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn the_pool_steps_the_same_bits_as_this_thread() {
+        // Short episodes (many auto-resets inside the groups) and groups of
+        // unequal size (5 envs over 2 and 3 threads).
+        let mut ids = vec![
+            "deep-sea-treasure-v0",
+            "mo-mountaincar-v0",
+            "minecart-v0",
+            "building-9d",
+        ];
+        if cfg!(feature = "mujoco") {
+            ids.push("mo-hopper-2obj-v5");
+        }
+        for id in ids {
+            let serial = trace(id, 5, 1, Choice::Serial, 400);
+            for threads in [2, 3] {
+                assert!(
+                    serial == trace(id, 5, threads, Choice::Pooled, 400),
+                    "{id}, {threads} threads"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn calibration_settles_on_one_way() {
+        let mut v =
+            VectorEnv::make("deep-sea-treasure-v0", &EnvOptions::default(), 4, 0.99).unwrap();
+        v.set_threads(2).unwrap();
+        assert_eq!(v.threads(), 2);
+        v.reset(Some(0)).unwrap();
+        for _ in 0..CALIBRATION_STEPS + 1 {
+            v.step(BatchActions::Discrete(&[0, 1, 2, 3])).unwrap();
+        }
+        assert_eq!(v.timed.0, CALIBRATION_STEPS);
+        let Backend::Native { choice, .. } = &v.envs else {
+            panic!("a native env")
+        };
+        assert!(!matches!(choice, Choice::Measuring), "{choice:?}");
     }
 }

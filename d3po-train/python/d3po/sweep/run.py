@@ -108,13 +108,14 @@ def train_command(run: Run, prefix: list[str], resume: bool) -> list[str]:
     c = run.cell
     if resume:
         # Hyper-parameters, seed and options come from the checkpoint.
-        return prefix + ["train", "--env", c.env, "--steps", str(c.steps), "--resume", str(run.dir), "--quiet"]
+        return prefix + ["train", "--env", c.env, "--steps", str(c.steps), "--resume", str(run.dir),
+                         "--threads", str(run.threads), "--quiet"]
     return (
         prefix
         + ["train", "--env", c.env, "--preset", c.preset, "--steps", str(c.steps), "--seed", str(run.seed)]
         + c.set_args()
         + c.option_args()
-        + ["--out", str(run.dir), "--quiet"]
+        + ["--out", str(run.dir), "--threads", str(run.threads), "--quiet"]
     )
 
 
@@ -123,7 +124,7 @@ def eval_command(run: Run, prefix: list[str], protocol: str, out: Path, model: s
         prefix
         + ["eval", "--model", str(run.dir / model), "--env", run.cell.env]
         + run.cell.option_args()
-        + ["--protocol", protocol, "--seed", str(run.seed), "--out", str(out)]
+        + ["--protocol", protocol, "--seed", str(run.seed), "--out", str(out), "--threads", str(run.threads)]
     )
 
 

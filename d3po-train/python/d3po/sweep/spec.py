@@ -85,6 +85,9 @@ class Run:
     cell: Cell
     seed: int
     dir: Path
+    # `--threads` of its train and eval: the CPUs Ray reserves for it (not
+    # part of the run's identity: the results do not depend on it).
+    threads: int = 1
 
     @property
     def label(self) -> str:
@@ -107,7 +110,7 @@ class Spec:
 
     def runs(self) -> list[Run]:
         return [
-            Run(cell, seed, self.out / cell.name / f"seed{seed}")
+            Run(cell, seed, self.out / cell.name / f"seed{seed}", max(1, int(self.cpus_per_run)))
             for cell in self.cells
             for seed in self.seeds
         ]

@@ -15,8 +15,8 @@ mod rollout;
 pub use model::CheckedModel;
 pub use protocol::{Protocol, ProtocolName};
 pub use rollout::{
-    EvalReport, EvaluationStopped, episode_seed, evaluate, evaluate_protocol, evaluate_until,
-    step_cap,
+    EvalReport, EvaluationStopped, episode_seed, evaluate, evaluate_protocol, evaluate_threads,
+    evaluate_until, step_cap,
 };
 
 use d3po_infer::limits::{MAX_ACTION_DIM, MAX_INPUT_DIM, MAX_PREF_DIM};

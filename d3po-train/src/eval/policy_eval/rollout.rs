@@ -1,5 +1,7 @@
 //! The evaluation loop and its report.
 
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
 use anyhow::{Context, bail, ensure};
 use serde::{Deserialize, Serialize};
 
@@ -147,39 +149,168 @@ where
     P: PreferencePolicy + ?Sized,
 {
     let mut env = make_env().context("creating the environment")?;
-    let spec = env.spec().clone();
-    let dim = spec.reward_dim();
-    ensure!(!prefs.is_empty(), "no preferences to evaluate");
-    ensure!(
-        episodes_per_pref > 0,
-        "episodes per preference must be at least 1"
-    );
-    let gamma = protocol.gamma.unwrap_or(spec.gamma);
-    ensure!(
-        gamma.is_finite() && (0.0..=1.0).contains(&gamma),
-        "discount γ = {gamma} is outside [0, 1]"
-    );
-    let ref_point = protocol
-        .ref_point
-        .clone()
-        .unwrap_or_else(|| spec.ref_point.clone());
-    let prefs = normalise_preferences(prefs, dim)?;
-    let cap = step_cap(protocol, &spec);
+    let plan = Plan::new(env.spec(), prefs, episodes_per_pref, protocol)?;
+    let mut results = Vec::with_capacity(plan.prefs.len());
+    for i in 0..plan.prefs.len() {
+        results.push(plan.rollout(env.as_mut(), policy, i, stop)?);
+    }
+    plan.report(results)
+}
 
-    let mut obs = vec![0.0; spec.obs_dim()];
-    let mut reward = vec![0.0; dim];
-    let mut action = vec![0.0; spec.action_space.len()];
-    let mut returns = Vec::with_capacity(prefs.len());
-    let mut cut = 0;
-    for (i, pref) in prefs.iter().enumerate() {
+/// [`evaluate_until`] on `threads` threads, each with its own env (from
+/// `make_env`) and its own copy of `policy`, taking preferences in turn. A
+/// preference's episodes stay together on one thread and the results are
+/// gathered by preference index, so the report is the same bits for any
+/// thread count (and the same as [`evaluate_until`]'s).
+pub fn evaluate_threads<F, P>(
+    make_env: F,
+    policy: &P,
+    prefs: &[Vec<f64>],
+    episodes_per_pref: usize,
+    protocol: &Protocol,
+    threads: usize,
+    stop: &(dyn Fn() -> bool + Sync),
+) -> anyhow::Result<EvalReport>
+where
+    F: Fn() -> anyhow::Result<Box<dyn MoEnv>> + Sync,
+    P: PreferencePolicy + Clone + Send + Sync,
+{
+    let first = make_env().context("creating the environment")?;
+    let plan = Plan::new(first.spec(), prefs, episodes_per_pref, protocol)?;
+    let threads = threads.clamp(1, plan.prefs.len());
+    let next = AtomicUsize::new(0);
+    let failed = AtomicBool::new(false);
+    // A worker stops taking preferences once any has failed or `stop` says so.
+    let halt = || failed.load(Ordering::Relaxed) || stop();
+    let work = |env: Option<Box<dyn MoEnv>>| -> Vec<(usize, anyhow::Result<Episodes>)> {
+        let mut out = Vec::new();
+        let mut env = match env.map(Ok).unwrap_or_else(&make_env) {
+            Ok(env) => env,
+            Err(e) => {
+                failed.store(true, Ordering::Relaxed);
+                return vec![(0, Err(e.context("creating the environment")))];
+            }
+        };
+        let mut policy = policy.clone();
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            if i >= plan.prefs.len() {
+                return out;
+            }
+            let r = plan.rollout(env.as_mut(), &mut policy, i, &halt);
+            let stop_here = r.is_err();
+            out.push((i, r));
+            if stop_here {
+                failed.store(true, Ordering::Relaxed);
+                return out;
+            }
+        }
+    };
+    let mut gathered: Vec<(usize, anyhow::Result<Episodes>)> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (1..threads).map(|_| scope.spawn(|| work(None))).collect();
+        let mut all = work(Some(first));
+        for h in handles {
+            match h.join() {
+                Ok(part) => all.extend(part),
+                Err(_) => all.push((0, Err(anyhow::anyhow!("an evaluation thread panicked")))),
+            }
+        }
+        all
+    });
+    gathered.sort_by_key(|(i, _)| *i);
+    // The first real failure by preference index; the other threads only
+    // stopped because of it (or because `stop` asked them to).
+    let mut results = Vec::with_capacity(plan.prefs.len());
+    let mut stopped = None;
+    for (_, r) in gathered {
+        match r {
+            Ok(episodes) => results.push(episodes),
+            Err(e) if e.is::<EvaluationStopped>() => {
+                stopped.get_or_insert(e);
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    if let Some(e) = stopped {
+        return Err(e);
+    }
+    plan.report(results)
+}
+
+/// The mean return of one preference's episodes and how many of them the
+/// step cap cut.
+struct Episodes {
+    mean: Vec<f64>,
+    cut: usize,
+}
+
+/// What every episode of an evaluation shares: the checked settings.
+struct Plan<'p> {
+    spec: EnvSpec,
+    protocol: &'p Protocol,
+    prefs: Vec<Vec<f64>>,
+    episodes_per_pref: usize,
+    gamma: f64,
+    ref_point: Vec<f64>,
+    cap: usize,
+}
+
+impl<'p> Plan<'p> {
+    fn new(
+        spec: &EnvSpec,
+        prefs: &[Vec<f64>],
+        episodes_per_pref: usize,
+        protocol: &'p Protocol,
+    ) -> anyhow::Result<Self> {
+        let dim = spec.reward_dim();
+        ensure!(!prefs.is_empty(), "no preferences to evaluate");
+        ensure!(
+            episodes_per_pref > 0,
+            "episodes per preference must be at least 1"
+        );
+        let gamma = protocol.gamma.unwrap_or(spec.gamma);
+        ensure!(
+            gamma.is_finite() && (0.0..=1.0).contains(&gamma),
+            "discount γ = {gamma} is outside [0, 1]"
+        );
+        let ref_point = protocol
+            .ref_point
+            .clone()
+            .unwrap_or_else(|| spec.ref_point.clone());
+        Ok(Plan {
+            prefs: normalise_preferences(prefs, dim)?,
+            cap: step_cap(protocol, spec),
+            spec: spec.clone(),
+            protocol,
+            episodes_per_pref,
+            gamma,
+            ref_point,
+        })
+    }
+
+    /// The episodes of preference `i`, in order: returns `Σₜ γᵗ rₜ / K`
+    /// summed step by step.
+    fn rollout<P: PreferencePolicy + ?Sized>(
+        &self,
+        env: &mut dyn MoEnv,
+        policy: &mut P,
+        i: usize,
+        stop: &dyn Fn() -> bool,
+    ) -> anyhow::Result<Episodes> {
+        let (spec, pref, k_total) = (&self.spec, &self.prefs[i], self.episodes_per_pref);
+        let dim = spec.reward_dim();
+        let mut obs = vec![0.0; spec.obs_dim()];
+        let mut reward = vec![0.0; dim];
+        let mut action = vec![0.0; spec.action_space.len()];
         let mut mean = vec![0.0; dim];
-        for k in 0..episodes_per_pref {
-            let seed = episode_seed(protocol.seed, i, k, episodes_per_pref);
+        let mut cut = 0;
+        for k in 0..k_total {
+            let seed = episode_seed(self.protocol.seed, i, k, k_total);
             env.reset(Some(seed), &mut obs)
                 .with_context(|| format!("reset (preference {i}, episode {k}, seed {seed})"))?;
             let mut discount = 1.0;
             let mut ended = false;
-            for _ in 0..cap {
+            for _ in 0..self.cap {
                 if stop() {
                     return Err(EvaluationStopped.into());
                 }
@@ -194,9 +325,9 @@ where
                     }
                 };
                 for (m, r) in mean.iter_mut().zip(&reward) {
-                    *m += discount * r / episodes_per_pref as f64;
+                    *m += discount * r / k_total as f64;
                 }
-                discount *= gamma;
+                discount *= self.gamma;
                 if info.done() {
                     ended = true;
                     break;
@@ -204,42 +335,50 @@ where
             }
             cut += usize::from(!ended);
         }
-        returns.push(mean);
+        Ok(Episodes { mean, cut })
     }
 
-    let pareto = non_dominated_indices(&returns)?;
-    let kept = match protocol.max_front_points {
-        Some(max) => {
-            let points: Vec<&[f64]> = pareto.iter().map(|&i| returns[i].as_slice()).collect();
-            crowding_cut(&points, max)?
-                .into_iter()
-                .map(|j| pareto[j])
-                .collect()
-        }
-        None => pareto.clone(),
-    };
-    let front: Vec<Vec<f64>> = kept.iter().map(|&i| returns[i].clone()).collect();
-    let metrics = front_metrics(&front, &ref_point, protocol.eu_weights, &protocol.hv)?;
-    let eu_conditioned = conditioned_utility(&prefs, &returns)?;
-    Ok(EvalReport {
-        protocol: protocol.clone(),
-        env_id: spec.id.clone(),
-        gamma,
-        preference_set: None,
-        preferences: prefs,
-        episodes_per_preference: episodes_per_pref,
-        episode_seed_rule: format!(
-            "seed(i, k) = {} + i·{episodes_per_pref} + k (wrapping u64)",
-            protocol.seed
-        ),
-        returns,
-        removed_by_crowding_cut: pareto.len() - kept.len(),
-        front_indices: kept,
-        front,
-        metrics,
-        eu_conditioned,
-        episodes_cut_by_step_cap: cut,
-    })
+    /// The front, its metrics and the report, from every preference's
+    /// episodes in index order.
+    fn report(self, results: Vec<Episodes>) -> anyhow::Result<EvalReport> {
+        let cut = results.iter().map(|r| r.cut).sum();
+        let returns: Vec<Vec<f64>> = results.into_iter().map(|r| r.mean).collect();
+        let protocol = self.protocol;
+        let pareto = non_dominated_indices(&returns)?;
+        let kept = match protocol.max_front_points {
+            Some(max) => {
+                let points: Vec<&[f64]> = pareto.iter().map(|&i| returns[i].as_slice()).collect();
+                crowding_cut(&points, max)?
+                    .into_iter()
+                    .map(|j| pareto[j])
+                    .collect()
+            }
+            None => pareto.clone(),
+        };
+        let front: Vec<Vec<f64>> = kept.iter().map(|&i| returns[i].clone()).collect();
+        let metrics = front_metrics(&front, &self.ref_point, protocol.eu_weights, &protocol.hv)?;
+        let eu_conditioned = conditioned_utility(&self.prefs, &returns)?;
+        let k_total = self.episodes_per_pref;
+        Ok(EvalReport {
+            protocol: protocol.clone(),
+            env_id: self.spec.id.clone(),
+            gamma: self.gamma,
+            preference_set: None,
+            preferences: self.prefs,
+            episodes_per_preference: k_total,
+            episode_seed_rule: format!(
+                "seed(i, k) = {} + i·{k_total} + k (wrapping u64)",
+                protocol.seed
+            ),
+            returns,
+            removed_by_crowding_cut: pareto.len() - kept.len(),
+            front_indices: kept,
+            front,
+            metrics,
+            eu_conditioned,
+            episodes_cut_by_step_cap: cut,
+        })
+    }
 }
 
 fn normalise_preferences(prefs: &[Vec<f64>], dim: usize) -> anyhow::Result<Vec<Vec<f64>>> {
