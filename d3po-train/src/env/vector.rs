@@ -350,8 +350,8 @@ impl VectorEnv {
                     Some(pool) => {
                         let per = self.num_envs.div_ceil(pool.current_num_threads());
                         let groups = group.split(per, (od, rd));
-                        // Every group runs to its end; the error reported is
-                        // the one of the lowest env index, as on one thread.
+                        // A group stops at its own first error; the one
+                        // reported is the lowest env's, as on one thread.
                         let errors: Vec<Result<(), EnvError>> = pool.install(|| {
                             groups
                                 .into_par_iter()
