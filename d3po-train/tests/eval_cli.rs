@@ -180,27 +180,33 @@ fn monte_carlo_is_labelled() {
     assert!(close(&j["hv"]["value"], 1.0));
 }
 
-#[test]
-fn a_large_front_gets_the_estimate_with_progress_on_stderr_only() {
-    // 10⁵ points on the 4-d unit simplex, none dominated: the front
-    // at a tenth of its size. This took minutes (a filter that scanned the
-    // kept points twice, WFG until its budget ran out, a scan per sample).
-    let mut rng = ChaCha8Rng::seed_from_u64(1);
+/// `n` points on the unit simplex in `d` objectives (none dominated), as CSV.
+fn simplex_csv(n: usize, d: usize, seed: u64) -> String {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut csv = String::new();
-    for _ in 0..100_000 {
-        let e: Vec<f64> = (0..4).map(|_| -(1.0 - rng.random::<f64>()).ln()).collect();
+    for _ in 0..n {
+        let e: Vec<f64> = (0..d).map(|_| -(1.0 - rng.random::<f64>()).ln()).collect();
         let s: f64 = e.iter().sum();
         let row: Vec<String> = e.iter().map(|x| (x / s).to_string()).collect();
         csv.push_str(&row.join(","));
         csv.push('\n');
     }
-    let f = write_file("simplex4.csv", csv.as_bytes());
+    csv
+}
+
+#[test]
+fn a_large_front_gets_the_estimate_with_progress_on_stderr_only() {
+    // 10⁵ points on the 5-d unit simplex, none dominated: the front
+    // at a tenth of its size, one objective more (in 4-d the sweep now
+    // computes it exactly, below). This took minutes (a filter that scanned
+    // the kept points twice, WFG until its budget ran out, a scan per sample).
+    let f = write_file("simplex5.csv", simplex_csv(100_000, 5, 1).as_bytes());
     let args = [
         "metrics",
         "--front",
         f.to_str().unwrap(),
         "--ref",
-        "0,0,0,0",
+        "0,0,0,0,0",
         "--hv-samples",
         "100000",
         "--progress-every",
@@ -226,8 +232,12 @@ fn a_large_front_gets_the_estimate_with_progress_on_stderr_only() {
         method["ci95"][1].as_f64().unwrap(),
     );
     assert!(low <= value && value <= high, "{method}");
-    // Everything dominated lies below the simplex: volume 1/4! = 1/24.
-    assert!(low < 1.0 / 24.0 && value > 0.03, "{value} {method}");
+    // Everything dominated lies below the simplex: volume 1/5! = 1/120.
+    assert!(low < 1.0 / 120.0 && value > 0.005, "{value} {method}");
+    assert!(
+        stderr.contains("metrics: hypervolume is a Monte-Carlo estimate"),
+        "{stderr}"
+    );
     for line in [
         "metrics: Pareto filter: 0/100000 (0%)",
         "metrics: Pareto filter: 100000/100000 (100%)",
@@ -241,6 +251,47 @@ fn a_large_front_gets_the_estimate_with_progress_on_stderr_only() {
         stderr.matches("metrics: Pareto filter: 0/100000").count(),
         1,
         "{stderr}"
+    );
+}
+
+#[test]
+fn a_large_4d_front_is_exact_and_inside_the_estimates_interval() {
+    // The same kind of front in 4-d: the 4-d sweep stays within the default
+    // budget, so `auto` is exact; a Monte-Carlo estimate of the same front
+    // (independent code: samples and a k-d tree) must cover it.
+    let f = write_file("simplex4.csv", simplex_csv(100_000, 4, 1).as_bytes());
+    let hv = |kind: &str| {
+        let args = [
+            "metrics",
+            "--front",
+            f.to_str().unwrap(),
+            "--ref",
+            "0,0,0,0",
+            "--hv",
+            kind,
+            "--hv-samples",
+            "200000",
+        ];
+        let out = run(&args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<Value>(&out.stdout).unwrap()["hv"].clone()
+    };
+    let exact = hv("auto");
+    assert_eq!(exact["method"]["kind"], "exact", "{exact}");
+    assert_eq!(exact["method"]["algorithm"], "sweep4d", "{exact}");
+    assert_eq!(exact["points_used"], 100_000);
+    let value = exact["value"].as_f64().unwrap();
+    assert!(value < 1.0 / 24.0 && value > 0.03, "{exact}");
+    let mc = hv("monte-carlo");
+    let ci = &mc["method"]["ci95"];
+    let (low, high) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+    assert!(
+        low <= value && value <= high,
+        "exact {value}, estimate {mc}"
     );
 }
 

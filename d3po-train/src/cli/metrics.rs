@@ -57,11 +57,12 @@ pub struct MetricsArgs {
     #[arg(long)]
     no_filter: bool,
     /// Hypervolume method: exact, Monte-Carlo, or `auto`: exact for 1-3
-    /// objectives; for 4 or more, exact WFG unless its deterministic work
-    /// counter would pass `--hv-budget` — Monte-Carlo at once when
-    /// n(n-1)/2 exceeds the budget for the n non-dominated points beyond the
-    /// reference (a certain overrun; n ≥ 63 247 with the default budget),
-    /// else after the counter runs out. The JSON names the method, and for Monte-Carlo its 95% interval.
+    /// objectives; for 4, the exact 4-d sweep unless its deterministic work
+    /// counter passes `--hv-budget`; for 5 or more, exact WFG likewise —
+    /// Monte-Carlo at once when n(n-1)/2 exceeds the budget for the n
+    /// non-dominated points beyond the reference (a certain overrun;
+    /// n ≥ 63 247 with the default budget), else after the counter runs out.
+    /// The JSON names the method, and for Monte-Carlo its 95% interval.
     #[arg(long, value_enum, default_value_t = HvKind::Auto)]
     hv: HvKind,
     /// Monte-Carlo samples (when the estimate is used).
