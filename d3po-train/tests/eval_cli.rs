@@ -261,7 +261,7 @@ fn a_large_4d_front_is_exact_and_inside_the_estimates_interval() {
     // (independent code: samples and a k-d tree) must cover it.
     let f = write_file("simplex4.csv", simplex_csv(100_000, 4, 1).as_bytes());
     let hv = |kind: &str| {
-        let args = [
+        ok_json(&[
             "metrics",
             "--front",
             f.to_str().unwrap(),
@@ -271,14 +271,8 @@ fn a_large_4d_front_is_exact_and_inside_the_estimates_interval() {
             kind,
             "--hv-samples",
             "200000",
-        ];
-        let out = run(&args);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        serde_json::from_slice::<Value>(&out.stdout).unwrap()["hv"].clone()
+        ])["hv"]
+            .clone()
     };
     let exact = hv("auto");
     assert_eq!(exact["method"]["kind"], "exact", "{exact}");

@@ -62,12 +62,24 @@ enum Backend {
 /// [`CALIBRATION_STEPS`] batch steps run on this thread and are timed; the
 /// pool takes over when they averaged at least [`POOL_PAYS_FROM`]. It rests
 /// on a timing, so it may differ between runs; the batch it computes does not.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 enum Choice {
-    #[default]
-    Measuring,
+    /// Batch steps timed on this thread so far, and their total time.
+    Measuring {
+        steps: u32,
+        spent: std::time::Duration,
+    },
     Serial,
     Pooled,
+}
+
+impl Default for Choice {
+    fn default() -> Self {
+        Choice::Measuring {
+            steps: 0,
+            spent: std::time::Duration::ZERO,
+        }
+    }
 }
 
 /// Batch steps timed on this thread before [`Choice`] settles.
@@ -100,9 +112,6 @@ pub struct VectorEnv {
     last_len: Vec<usize>,
     episodes: u64,
     ready: bool,
-    // Calibration of [`Choice`]: batch steps timed on this thread and their
-    // total time.
-    timed: (u32, std::time::Duration),
 }
 
 impl VectorEnv {
@@ -166,7 +175,6 @@ impl VectorEnv {
             last_len: vec![0; n],
             episodes: 0,
             ready: false,
-            timed: (0, std::time::Duration::ZERO),
             spec,
         })
     }
@@ -191,9 +199,8 @@ impl VectorEnv {
     /// workers are separate processes already: for them this does nothing.
     pub fn set_threads(&mut self, threads: usize) -> Result<(), EnvError> {
         if let Backend::Native { pool, choice, .. } = &mut self.envs {
-            *choice = Choice::Measuring;
+            *choice = Choice::default();
             let threads = threads.clamp(1, self.num_envs);
-            self.timed = (0, std::time::Duration::ZERO);
             *pool = if threads == 1 {
                 None
             } else {
@@ -323,8 +330,9 @@ impl VectorEnv {
         match &mut self.envs {
             Backend::Native { envs, pool, choice } => {
                 // On the pool or not: see [`Choice`].
-                let (steps, spent) = self.timed;
-                if matches!(choice, Choice::Measuring) && steps >= CALIBRATION_STEPS {
+                if let Choice::Measuring { steps, spent } = *choice
+                    && steps >= CALIBRATION_STEPS
+                {
                     *choice = if spent >= POOL_PAYS_FROM * steps {
                         Choice::Pooled
                     } else {
@@ -361,9 +369,9 @@ impl VectorEnv {
                         errors.into_iter().collect::<Result<(), EnvError>>()?;
                     }
                 }
-                if matches!(choice, Choice::Measuring) && pool.is_some() {
-                    self.timed.0 += 1;
-                    self.timed.1 += started.elapsed();
+                if let (Choice::Measuring { steps, spent }, Some(_)) = (choice, pool) {
+                    *steps += 1;
+                    *spent += started.elapsed();
                 }
             }
             Backend::Gym(pool) => pool.step(
@@ -606,10 +614,9 @@ mod tests {
         for _ in 0..CALIBRATION_STEPS + 1 {
             v.step(BatchActions::Discrete(&[0, 1, 2, 3])).unwrap();
         }
-        assert_eq!(v.timed.0, CALIBRATION_STEPS);
         let Backend::Native { choice, .. } = &v.envs else {
             panic!("a native env")
         };
-        assert!(!matches!(choice, Choice::Measuring), "{choice:?}");
+        assert!(!matches!(choice, Choice::Measuring { .. }), "{choice:?}");
     }
 }
