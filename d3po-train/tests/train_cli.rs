@@ -267,6 +267,10 @@ fn bad_hyper_parameters_are_named() {
         ("clip_norm=1e-320", "clip_norm = 1e-320"),
         ("clip_norm=1e300", "clip_norm"),
         ("log_std_init=1e39", "log_std_init"),
+        ("log_std_min=1e39", "log_std_min must be finite"),
+        // deep-sea-treasure is discrete, but the floor is checked anyway:
+        // the default log-std 0 under a floor of 1 is a typo.
+        ("log_std_min=1", "below log_std_min"),
     ] {
         let out = bin()
             .args([

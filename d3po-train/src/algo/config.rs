@@ -130,6 +130,12 @@ pub struct Config {
     /// J). `None` runs every epoch.
     #[serde(default)]
     pub target_kl: Option<f64>,
+    /// Floor on the Gaussian actor's log-std, applied after each Adam step
+    /// (not in App. J; `None` lets it fall freely). Keeps the exploration
+    /// noise the surrogate and the diversity term act through from
+    /// collapsing late in a long run.
+    #[serde(default)]
+    pub log_std_min: Option<f64>,
     /// Continuous actions: clip (default, as the paper's code) or tanh-squash.
     #[serde(default = "default_squash")]
     pub action_squash: ActionSquash,
@@ -235,6 +241,7 @@ impl Config {
                 action_squash: ActionSquash::Clip,
                 lr_anneal: false,
                 target_kl: None,
+                log_std_min: None,
                 pref_concentration: 1.0,
                 eval_every: 0,
                 eval_prefs: 32,
@@ -343,6 +350,17 @@ impl Config {
             ensure!(
                 kl.is_finite() && kl > 0.0,
                 "target_kl must be positive and finite (or null for no early stop), got {kl}"
+            );
+        }
+        if let Some(floor) = self.log_std_min {
+            ensure!(
+                floor.is_finite() && floor.abs() <= f32::MAX as f64,
+                "log_std_min must be finite (or null for no floor), got {floor}"
+            );
+            ensure!(
+                self.log_std_init >= floor,
+                "log_std_init = {} is below log_std_min = {floor}: the actor would start under its own floor",
+                self.log_std_init
             );
         }
         // The model file stores these as f32: 1e-320 would be a clip of 0

@@ -313,6 +313,11 @@ impl Learner {
             clip_grad_norm(&mut [&mut g.params, &mut g.log_std], cfg.max_grad_norm);
         self.actor_opt.step(self.actor.mlp.params_mut(), &g.params);
         self.log_std_opt.step(&mut self.actor.log_std, &g.log_std);
+        if let Some(floor) = cfg.log_std_min {
+            // A floor, not a reparametrisation: the gradient above it is unchanged.
+            let floor = floor as f32;
+            self.actor.log_std.iter_mut().for_each(|l| *l = l.max(floor));
+        }
         s.actor_grads = g.params; // the buffer, for the next minibatch
         MinibatchStats {
             actor_grad_norm,
@@ -811,6 +816,33 @@ mod tests {
         let (one, params_one) = run(Some(1e-12));
         assert_eq!(one.epochs, 1);
         assert_ne!(params_one, params_all);
+    }
+
+    /// `log_std_min` holds the log-std at its floor where the update would
+    /// push it lower, and a floor never reached changes nothing.
+    #[test]
+    fn log_std_min_is_a_floor() {
+        let run = |log_std_min: Option<f64>| {
+            let mut rng = ChaCha8Rng::seed_from_u64(21);
+            let d = 2;
+            let actor = Actor::new(3 + d, &[8], Head::Gaussian { dim: 3 }, 0.0, &mut rng).unwrap();
+            let critic = Critic::new(3 + d, &[8], d, &mut rng).unwrap();
+            let mut learner = Learner::new(actor, critic, 3e-2);
+            let mut roll = random_rollout(&learner.actor, 64, 2, d, &mut rng);
+            let mut cfg = Config::preset(Preset::Paper);
+            (cfg.num_envs, cfg.rollout_steps, cfg.minibatches, cfg.epochs) = (2, 64, 4, 10);
+            cfg.log_std_min = log_std_min;
+            learner.update(&mut roll, &cfg, &mut rng);
+            learner.actor.log_std.clone()
+        };
+        let free = run(None);
+        let lowest = free.iter().copied().fold(f32::INFINITY, f32::min);
+        assert!(lowest < -0.1, "the set-up must push a log-std down: {free:?}");
+        let floor = lowest / 2.0;
+        let held = run(Some(floor as f64));
+        assert!(held.iter().all(|&l| l >= floor), "{held:?} under {floor}");
+        assert!(held.contains(&floor), "{held:?} never at {floor}");
+        assert_eq!(run(Some(-20.0)), free, "an unreached floor changes nothing");
     }
 
     #[test]
