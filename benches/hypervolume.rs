@@ -2,7 +2,7 @@
 //!
 //! Fronts: directions |N(0, I)| normalised onto the positive unit sphere,
 //! scaled by a radius uniform in [5, 10), reference point 0 — the same
-//! construction as the moocore anchor in docs/reference-systems.md §2, so the
+//! construction as the moocore anchor in docs/ANCHORS.md §2, so the
 //! numbers compare. Not every point is non-dominated (9-d, 2000 points: 1419
 //! are); all are passed in, as a user would.
 //!

@@ -53,3 +53,39 @@ fn layout_names_every_top_level_module_of_d3po_train() {
         "README's layout of d3po-train/src misses {missing:?}"
     );
 }
+
+/// The docs stand alone: every relative link in README.md and docs/*.md
+/// names a file of the repository, and nothing cites the design notes that
+/// stayed outside it (their facts are in docs/ANCHORS.md).
+#[test]
+fn docs_link_only_to_files_in_the_repository() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = vec![root.join("README.md")];
+    for entry in std::fs::read_dir(root.join("docs")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "md") {
+            files.push(path);
+        }
+    }
+    let mut broken = Vec::new();
+    for file in &files {
+        let text = std::fs::read_to_string(file).unwrap();
+        let name = file.strip_prefix(root).unwrap().display().to_string();
+        if text.contains("reference-systems") {
+            broken.push(format!("{name}: cites reference-systems (not in the repository)"));
+        }
+        for (_, rest) in text.match_indices("](").map(|(i, _)| text.split_at(i + 2)) {
+            let Some(target) = rest.split(')').next() else {
+                continue;
+            };
+            let target = target.split('#').next().unwrap_or_default();
+            if target.is_empty() || target.contains("://") || target.starts_with("mailto:") {
+                continue;
+            }
+            if !file.parent().unwrap().join(target).exists() {
+                broken.push(format!("{name}: link to {target}, which does not exist"));
+            }
+        }
+    }
+    assert!(broken.is_empty(), "{broken:#?}");
+}

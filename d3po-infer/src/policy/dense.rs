@@ -4,7 +4,7 @@
 //! stay in registers while the kernel streams the input: for every input i it
 //! adds `x[i] · W[i, block]` (a contiguous, vectorisable axpy). Storing W
 //! input-major is what makes this possible; the output-major dot-product
-//! layout does not vectorise (3.9 µs vs 0.3 µs, reference-systems §5).
+//! layout does not vectorise (3.9 µs vs 0.3 µs, docs/ANCHORS.md §3).
 //!
 //! The summation order of every output is fixed by the block sizes below
 //! (which inputs share an accumulator, in which order the sets are added), so

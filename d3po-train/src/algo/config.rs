@@ -77,7 +77,7 @@ pub enum Preset {
     /// return, advantages normalised per objective.
     #[serde(rename = "paper-literal")]
     PaperLiteral,
-    /// The authors' public code (reference-systems §1).
+    /// The authors' public code (docs/ANCHORS.md §1).
     Authors,
 }
 

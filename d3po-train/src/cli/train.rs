@@ -65,7 +65,7 @@ enum PresetArg {
     /// App. J read literally for every env.
     #[value(name = "paper-literal")]
     PaperLiteral,
-    /// The authors' public code (reference-systems §1).
+    /// The authors' public code (docs/ANCHORS.md §1).
     Authors,
 }
 

@@ -1,7 +1,7 @@
 //! Evaluation protocols. Where a source leaves a detail open, the choice is
 //! ours and documented here and in docs/METRICS.md.
 //!
-//! | | `paper` (App. I) | `authors` (their `eval_morl.py`, reference-systems §1) |
+//! | | `paper` (App. I) | `authors` (their `eval_morl.py`, docs/ANCHORS.md §1) |
 //! |---|---|---|
 //! | preferences | 100 Riesz-energy weights, seed 42 (count: our choice) | 1024 Dirichlet(1), seeded |
 //! | episodes / preference | 5 (morl-baselines' `policy_evaluation_mo` default; paper silent) | 1 |
