@@ -72,7 +72,9 @@ fn docs_link_only_to_files_in_the_repository() {
         let text = std::fs::read_to_string(file).unwrap();
         let name = file.strip_prefix(root).unwrap().display().to_string();
         if text.contains("reference-systems") {
-            broken.push(format!("{name}: cites reference-systems (not in the repository)"));
+            broken.push(format!(
+                "{name}: cites reference-systems (not in the repository)"
+            ));
         }
         for (_, rest) in text.match_indices("](").map(|(i, _)| text.split_at(i + 2)) {
             let Some(target) = rest.split(')').next() else {

@@ -316,7 +316,10 @@ impl Learner {
         if let Some(floor) = cfg.log_std_min {
             // A floor, not a reparametrisation: the gradient above it is unchanged.
             let floor = floor as f32;
-            self.actor.log_std.iter_mut().for_each(|l| *l = l.max(floor));
+            self.actor
+                .log_std
+                .iter_mut()
+                .for_each(|l| *l = l.max(floor));
         }
         s.actor_grads = g.params; // the buffer, for the next minibatch
         MinibatchStats {
@@ -837,7 +840,10 @@ mod tests {
         };
         let free = run(None);
         let lowest = free.iter().copied().fold(f32::INFINITY, f32::min);
-        assert!(lowest < -0.1, "the set-up must push a log-std down: {free:?}");
+        assert!(
+            lowest < -0.1,
+            "the set-up must push a log-std down: {free:?}"
+        );
         let floor = lowest / 2.0;
         let held = run(Some(floor as f64));
         assert!(held.iter().all(|&l| l >= floor), "{held:?} under {floor}");
