@@ -220,6 +220,15 @@ fn missing_python_or_packages_say_what_to_install() {
         text.contains("No module named") && text.contains("scripts/setup-python.sh"),
         "{text}"
     );
+    // It names the interpreter that lacks them, and how to fill it.
+    assert!(
+        text.contains(&format!(
+            "in {} (from $D3PO_PYTHON)",
+            venv.join("bin/python").display()
+        )),
+        "{text}"
+    );
+    assert!(text.contains("pip install mo-gymnasium==1.3.2"), "{text}");
     let _ = std::fs::remove_dir_all(&venv);
 }
 

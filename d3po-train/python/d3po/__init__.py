@@ -13,9 +13,23 @@
   ``python -m d3po.sweep SPEC.toml`` — grids of runs on Ray.
 """
 
+from typing import Any
+
 from d3po import metrics
 from d3po._native import D3poError, __version__
 from d3po.policy import Policy
 from d3po.run import evaluate, train
 
-__all__ = ["D3poError", "Policy", "__version__", "evaluate", "metrics", "train"]
+# Tracebacks and reprs name it where users import it from.
+D3poError.__module__ = "d3po"
+
+__all__ = ["D3poError", "Policy", "__version__", "evaluate", "gym", "metrics", "train"]
+
+
+def __getattr__(name: str) -> Any:
+    # `d3po.gym` without its own import, loaded on first use.
+    if name == "gym":
+        import importlib
+
+        return importlib.import_module("d3po.gym")
+    raise AttributeError(f"module 'd3po' has no attribute {name!r}")

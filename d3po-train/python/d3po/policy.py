@@ -27,8 +27,19 @@ class Policy:
     code as ``d3po_policy_act``: bit-identical to a controller's.
     """
 
-    def __init__(self, native: _native.Policy) -> None:
+    def __init__(self, native: _native.Policy, data: bytes | None = None) -> None:
         self._p = native
+        # The model file's bytes, so that a policy pickles (multiprocessing,
+        # Ray) and deep-copies as the file it came from.
+        self._data = data
+
+    def __reduce__(self) -> tuple[Any, tuple[bytes]]:
+        if self._data is None:
+            raise TypeError(
+                "this Policy was built from a native policy without its file: "
+                "load it with Policy.load or Policy.from_bytes to pickle it"
+            )
+        return (Policy.from_bytes, (self._data,))
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Policy:
@@ -37,15 +48,17 @@ class Policy:
         size = path.stat().st_size
         if size > MAX_MODEL_BYTES:
             raise _native.D3poError(f"{path}: {size} bytes is larger than any d3po model ({MAX_MODEL_BYTES} bytes at most)")
+        data = path.read_bytes()
         try:
-            return cls(_native.Policy.from_bytes(path.read_bytes()))
+            return cls(_native.Policy.from_bytes(data), data)
         except _native.D3poError as e:
             raise _native.D3poError(f"{path}: {e}") from None
 
     @classmethod
     def from_bytes(cls, data: bytes) -> Policy:
         """Checks a model file's bytes (any alignment)."""
-        return cls(_native.Policy.from_bytes(bytes(data)))
+        data = bytes(data)
+        return cls(_native.Policy.from_bytes(data), data)
 
     @property
     def obs_dim(self) -> int:

@@ -5,8 +5,11 @@ lines (on the process's stderr: a terminal, or a notebook server's log)."""
 from __future__ import annotations
 
 import json
+import numbers
 import os
+import sys
 import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Literal, Mapping
 
@@ -25,6 +28,29 @@ def _value(v: Any) -> str:
     if isinstance(v, tuple):
         v = list(v)
     return json.dumps(v)
+
+
+def _integer(name: str, v: Any, least: int) -> str:
+    """An integer argument as the CLI reads it (a u64), or ValueError naming it."""
+    if isinstance(v, bool) or not isinstance(v, numbers.Integral) or not least <= int(v) < 2**64:
+        raise ValueError(f"{name} must be an integer in [{least}, 2**64), not {v!r}")
+    return str(int(v))
+
+
+@contextmanager
+def _bridge_python():
+    """Python envs (``gym:ID``) run in worker processes of an interpreter the
+    Rust side finds from ``$D3PO_PYTHON`` first: inside the package, that is
+    this interpreter (the one with the package, and where ``pip install
+    mo-gymnasium`` went), unless the caller set it."""
+    if "D3PO_PYTHON" in os.environ or not sys.executable:
+        yield
+        return
+    os.environ["D3PO_PYTHON"] = sys.executable
+    try:
+        yield
+    finally:
+        os.environ.pop("D3PO_PYTHON", None)
 
 
 def _options(options: Mapping[str, Any] | None) -> list[str]:
@@ -70,7 +96,7 @@ def train(
     loop over settings with the default ``out`` cannot silently keep only
     its last run.
 
-    Progress goes to stderr unless ``quiet``. Ctrl-C lets the update under
+    Progress and the closing summary go to stderr unless ``quiet``. Ctrl-C lets the update under
     way finish, saves the checkpoint and raises KeyboardInterrupt; call again
     with ``resume=True`` to continue (a second Ctrl-C ends the process at
     once, as in the CLI). Failures raise :class:`d3po.D3poError` with the
@@ -80,11 +106,12 @@ def train(
     if out is None:
         out = Path("runs") / f"{env.replace('/', '_').replace(':', '_')}-s{seed}"
     out = Path(out)
-    args = ["train", "--env", env, "--steps", str(int(steps))]
+    args = ["train", "--env", env, "--steps", _integer("steps", steps, 0)]
+    seed_arg = _integer("seed", seed, 0)
     if resume:
         args += ["--resume", str(out)]
     else:
-        args += ["--seed", str(int(seed)), "--out", str(out), "--preset", preset]
+        args += ["--seed", seed_arg, "--out", str(out), "--preset", preset]
         if config is not None:
             args += ["--config", str(config)]
         for k, v in overrides.items():
@@ -99,7 +126,8 @@ def train(
     if quiet:
         args.append("--quiet")
     args += _threads(threads)
-    _native.run(args)
+    with _bridge_python():
+        _native.run(args)
     report = json.loads((out / "eval.json").read_text())
     report["run_dir"] = str(out)
     return report
@@ -132,20 +160,22 @@ def evaluate(
     """
     with tempfile.TemporaryDirectory(prefix="d3po-eval-") as tmp:
         target = Path(out) if out is not None else Path(tmp) / "eval.json"
-        args = ["eval", "--model", str(model), "--protocol", protocol, "--seed", str(int(seed)), "--out", str(target), "--quiet"]
+        args = ["eval", "--model", str(model), "--protocol", protocol, "--seed", _integer("seed", seed, 0),
+                "--out", str(target), "--quiet"]
         if env is not None:
             args += ["--env", env]
         if prefs is not None:
-            args += ["--prefs", str(int(prefs))]
+            args += ["--prefs", _integer("prefs", prefs, 1)]
         if episodes is not None:
-            args += ["--episodes", str(int(episodes))]
+            args += ["--episodes", _integer("episodes", episodes, 1)]
         if ref_point is not None:
             args += ["--ref-point", ",".join(repr(float(r)) for r in ref_point)]
         if plot is not None:
             args += ["--plot", str(plot)]
         args += _options(options)
         args += _threads(threads)
-        _native.run(args)
+        with _bridge_python():
+            _native.run(args)
         return json.loads(target.read_text())
 
 

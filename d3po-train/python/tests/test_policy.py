@@ -110,6 +110,18 @@ def test_bad_inputs_raise_clear_errors(example_model: Path, tmp_path: Path) -> N
         d3po.Policy.load(tmp_path / "missing.d3po")
 
 
+def test_a_policy_pickles_and_copies_as_its_file(example_model: Path) -> None:
+    import copy
+    import pickle
+
+    policy = d3po.Policy.load(example_model)
+    obs, omega = np.linspace(-1, 1, 29), np.arange(1.0, 10.0)
+    for other in (pickle.loads(pickle.dumps(policy)), copy.deepcopy(policy), copy.copy(policy)):
+        assert other is not policy
+        assert np.array_equal(other.act(obs, omega), policy.act(obs, omega))
+        assert other.parameters().keys() == policy.parameters().keys()
+
+
 def test_discrete_policy_reproduces_the_rust_evaluation_in_mo_gymnasium(dst_run: dict) -> None:
     """The Rust evaluator (trainer's env, d3po-infer actor) and this package's
     Policy stepping MO-Gymnasium's Python deep-sea-treasure agree on every

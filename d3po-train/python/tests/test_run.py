@@ -69,6 +69,49 @@ def test_failures_raise_with_the_cli_messages(tmp_path: Path) -> None:
         d3po.evaluate(tmp_path / "missing.d3po")
 
 
+def test_bad_numbers_raise_value_error_naming_the_argument(tmp_path: Path) -> None:
+    # Issue 29: steps=-5 showed clap's usage text, a negative seed raised OverflowError.
+    for kwargs, name in [({"steps": -5}, "steps"), ({"steps": 10, "seed": -1}, "seed"),
+                         ({"steps": 2.5}, "steps"), ({"steps": 10, "seed": 2**64}, "seed")]:
+        with pytest.raises(ValueError, match=f"^{name} must be an integer"):
+            d3po.train("deep-sea-treasure-v0", out=tmp_path / "x", quiet=True, **kwargs)
+    for kwargs, name in [({"seed": -3}, "seed"), ({"prefs": 0}, "prefs"), ({"episodes": -1}, "episodes")]:
+        with pytest.raises(ValueError, match=f"^{name} must be an integer"):
+            d3po.evaluate(tmp_path / "missing.d3po", **kwargs)
+    assert not (tmp_path / "x").exists()
+
+
+def test_quiet_training_prints_nothing(tmp_path: Path, capfd: pytest.CaptureFixture[str]) -> None:
+    d3po.train("deep-sea-treasure-v0", 1_024, out=tmp_path / "q", quiet=True)
+    assert capfd.readouterr().err == ""
+
+
+def test_python_envs_use_this_interpreter(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # Issue 29: the bridge took `python3` from PATH (or a checkout's .venv),
+    # not the interpreter that has the package. A module on PYTHONPATH (the
+    # "module:Env" form) records which interpreter imported it; where this one
+    # lacks Gymnasium, the error must name it instead.
+    (tmp_path / "d3po_which_python.py").write_text(
+        "import sys, pathlib\n"
+        f"pathlib.Path({str(tmp_path / 'which')!r}).write_text(sys.executable)\n"
+    )
+    monkeypatch.delenv("D3PO_PYTHON", raising=False)
+    monkeypatch.setenv("PYTHONPATH", str(tmp_path))
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(d3po.D3poError) as e:
+        d3po.train("gym:d3po_which_python:Nothing-v0", 100, out=tmp_path / "g", quiet=True)
+    assert "D3PO_PYTHON" not in os.environ, "restored afterwards"
+    if "cannot import" in str(e.value):
+        assert f"in {sys.executable} " in str(e.value), str(e.value)
+    else:
+        assert (tmp_path / "which").read_text() == sys.executable, str(e.value)
+
+
+def test_the_error_type_is_named_from_the_package() -> None:
+    assert d3po.D3poError.__module__ == "d3po"
+    assert d3po.gym.PolicyAgent is not None  # no separate import needed
+
+
 def test_python_m_d3po_is_the_command_line(tmp_path: Path) -> None:
     def cli(*args: str) -> subprocess.CompletedProcess[str]:
         return subprocess.run([sys.executable, "-m", "d3po", *args], capture_output=True, text=True, timeout=120)

@@ -159,6 +159,20 @@ def test_missing_keys():
     assert str(parse({k: v for k, v in BASE.items() if k != "out"}, Path("cli")).out) == "cli"
 
 
+def test_a_relative_out_is_this_directory(tmp_path, monkeypatch, capsys):
+    # A Ray head started in another directory runs the tasks there: the
+    # sweep hands them absolute paths (issue 29: every task wrote into the
+    # head's runs/ and the table showed 0 / 0 seeds).
+    from d3po.sweep import cli
+
+    spec = tmp_path / "s.toml"
+    spec.write_text('out = "rel/out"\nenvs = ["deep-sea-treasure-v0"]\nseeds = [0]\nsteps = 10\n')
+    monkeypatch.chdir(tmp_path)
+    assert cli.main([str(spec), "--dry-run"]) == 0
+    printed = capsys.readouterr().out
+    assert f"--out {tmp_path / 'rel/out/deep-sea-treasure-v0__paper/seed0'} " in printed, printed
+
+
 def test_the_example_specs_parse():
     from d3po.sweep.spec import load
 

@@ -107,7 +107,7 @@ pub struct TrainArgs {
     /// Environment option KEY=VALUE (repeatable), as in `env rollout`.
     #[arg(long = "option", value_name = "KEY=VALUE")]
     options: Vec<String>,
-    /// No progress lines on stderr.
+    /// No progress lines and no closing summary on stderr (errors still go there).
     #[arg(long)]
     quiet: bool,
     /// Continue the run saved in DIR/checkpoint.json up to `--steps` in total
@@ -449,6 +449,9 @@ pub fn run(args: TrainArgs) -> anyhow::Result<()> {
     let seconds = trainer.elapsed_seconds().max(1e-9);
     let (rollout_s, update_s) = trainer.split_seconds();
     let done_here = trainer.steps_this_run();
+    if args.quiet {
+        return Ok(());
+    }
     eprintln!(
         "done: {} steps in {:.1} s ({:.0} steps/s; rollout {:.1} s, update {:.1} s). final HV {} ({}), EU {}, SP {}, {} front points → {}",
         trainer.steps,

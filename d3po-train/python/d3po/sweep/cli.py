@@ -26,8 +26,9 @@ def parser() -> argparse.ArgumentParser:
         "tasks, skip the finished ones, and write the table over cells (OUT/results.md, .csv).",
     )
     p.add_argument("spec", type=Path, help="the sweep spec (TOML)")
-    p.add_argument("--address", help="an existing Ray cluster (e.g. ray://head:10001 or auto); "
-                   "default: a local Ray started for this sweep. OUT must be on storage every node shares.")
+    p.add_argument("--address", help="an existing Ray cluster (e.g. ray://head:10001, which needs "
+                   "`pip install 'ray[client]'`, or auto); default: a local Ray started for this sweep. "
+                   "OUT must be on storage every node shares; a relative OUT is taken from this directory.")
     p.add_argument("--out", type=Path, help="output directory (overrides the spec's `out`)")
     p.add_argument("--dry-run", action="store_true",
                    help="list the runs, their state and commands; start nothing")
@@ -46,6 +47,9 @@ def main(argv: list[str] | None = None) -> int:
     except SpecError as e:
         print(f"error: {args.spec}: {e}", file=sys.stderr)
         return 2
+    # Tasks run in the workers' directories (a head started elsewhere has
+    # its own): a relative OUT means this one's.
+    spec.out = spec.out.absolute()
     runs = spec.runs()
     prefix = one_run.cli_prefix()
     if args.dry_run:

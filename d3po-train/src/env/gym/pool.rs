@@ -96,7 +96,15 @@ pub struct GymPool {
     answer: Vec<u8>,
 }
 
-fn fault(id: &str, worker: usize, what: &str, f: WorkerFault) -> EnvError {
+/// A worker's failure as an error; at start-up `python` names the
+/// interpreter, so that a missing package says where it is missing.
+fn fault(
+    id: &str,
+    worker: usize,
+    what: &str,
+    f: WorkerFault,
+    python: Option<&python::Python>,
+) -> EnvError {
     EnvError::Other(match f {
         WorkerFault::Python(tb) => {
             if tb.lines().rev().any(|l| l.contains("UNKNOWN_ID ")) {
@@ -113,9 +121,16 @@ fn fault(id: &str, worker: usize, what: &str, f: WorkerFault) -> EnvError {
                 );
             } else if tb.contains("ModuleNotFoundError") || tb.contains("ImportError") {
                 let last = tb.lines().last().unwrap_or_default();
+                let what = python.map_or(String::new(), |p| {
+                    format!(" in {} (from {})", p.path.display(), p.origin)
+                });
                 return no_python_env(
                     id,
-                    format!("the Python bridge cannot import what it needs ({last}): {SETUP_HINT}"),
+                    format!(
+                        "the Python bridge cannot import what it needs{what} ({last}): install \
+                         them into that interpreter (pip install mo-gymnasium==1.3.2 \
+                         'gymnasium[mujoco,box2d]==1.4.0'), or {SETUP_HINT}"
+                    ),
                 );
             } else {
                 format!("{id}: Python worker {worker} failed in {what}:\n{tb}")
@@ -202,7 +217,7 @@ impl GymPool {
         for (i, (worker, _)) in workers.iter_mut().enumerate() {
             let bytes = worker
                 .recv_sized()
-                .map_err(|f| fault(id, i, "start-up", f))?;
+                .map_err(|f| fault(id, i, "start-up", f, Some(&python)))?;
             let h: Hello = serde_json::from_slice(&bytes)
                 .map_err(|e| EnvError::Other(format!("{id}: bad hello from worker {i}: {e}")))?;
             worker.timeout = opts.timeout;
@@ -257,7 +272,7 @@ impl GymPool {
             }
             worker
                 .send(&self.frame)
-                .map_err(|f| fault(&self.spec.id, i, "reset", f))?;
+                .map_err(|f| fault(&self.spec.id, i, "reset", f, None))?;
             first += *k;
         }
         let mut first = 0;
@@ -265,7 +280,7 @@ impl GymPool {
             self.answer.resize(8 * *k * od, 0);
             worker
                 .recv(&mut self.answer)
-                .map_err(|f| fault(&self.spec.id, i, "reset", f))?;
+                .map_err(|f| fault(&self.spec.id, i, "reset", f, None))?;
             read_f64s(&self.answer, &mut obs[first * od..(first + *k) * od]);
             first += *k;
         }
@@ -304,7 +319,7 @@ impl GymPool {
             }
             worker
                 .send(&self.frame)
-                .map_err(|f| fault(&self.spec.id, i, "step", f))?;
+                .map_err(|f| fault(&self.spec.id, i, "step", f, None))?;
             first += *k;
         }
         let mut first = 0;
@@ -313,7 +328,7 @@ impl GymPool {
             self.answer.resize(self.shape.step_answer_len(k), 0);
             worker
                 .recv(&mut self.answer)
-                .map_err(|f| fault(&self.spec.id, i, "step", f))?;
+                .map_err(|f| fault(&self.spec.id, i, "step", f, None))?;
             let (o, rest) = self.answer.split_at(8 * k * od);
             let (r, rest) = rest.split_at(8 * k * rd);
             let (flags, fin) = rest.split_at(2 * k);
