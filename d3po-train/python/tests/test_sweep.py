@@ -290,6 +290,7 @@ set = {{ no_such_hyper_parameter = 1 }}
     assert "failed deep-sea-treasure-v0__paper__broken/seed0" in first.stderr
     md = (out / "results.md").read_text()
     assert "## Failed (2)" in md
+    assert "## Resumed runs" not in md, "none was resumed"
     # Each with the tail of its log: the command, then train's error.
     tails = re.findall(r"```\n=== [^\n]*\n\$ [^\n]*--set no_such_hyper_parameter=1[^\n]*\n"
                        r"error: --set no_such_hyper_parameter=1: unknown hyper-parameter", md)
@@ -402,6 +403,8 @@ def test_interrupted_sweep_resumes_from_the_checkpoint(tmp_path, stop):
     again = sweep(spec_path)
     assert again.returncode == 0, again.stderr
     assert "finished deep-sea-treasure-v0__paper/seed0 (resumed," in again.stderr
+    assert "## Resumed runs" in (out / "results.md").read_text()
+    assert "`deep-sea-treasure-v0__paper/seed0`" in (out / "results.md").read_text().split("## Resumed runs")[1]
     # The committed updates' log lines are still the same bytes (a run started
     # over would have rewritten them, with other timings), and then one line
     # per update to the end, none twice.

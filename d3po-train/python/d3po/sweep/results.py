@@ -19,7 +19,7 @@ import subprocess
 from pathlib import Path
 
 from . import stats
-from .run import REPORTS, eval_path, state
+from .run import REPORTS, eval_path, resumed, state
 from .spec import Cell, Run, Spec
 
 METRICS = (("hv", "HV"), ("eu", "EU"), ("sp", "SP"), ("points", "front points"))
@@ -67,6 +67,7 @@ def aggregate(spec: Spec, records: list[dict]) -> list[dict]:
                 "cell": cell,
                 "report": report,
                 "seeds": [r.seed for r in having],
+                "resumed": [r.seed for r in having if resumed(r)],
                 "seeds_failed": sum(r.label in failed for r in runs),
             }
             for m, xs in values.items():
@@ -155,6 +156,11 @@ def to_markdown(spec: Spec, rows: list[dict], failures: list[dict]) -> str:
                 if with_ci:
                     cells.append(f"[{_short(s['ci95'][0])}, {_short(s['ci95'][1])}]" if s["ci95"] else "—")
             out.append("| " + " | ".join(cells) + " |")
+    split = sorted({f"`{row['cell'].name}/seed{seed}`" for row in rows for seed in row["resumed"]})
+    if split:
+        out += ["", "## Resumed runs", "",
+                "Continued with `train --resume` (the results are those of an uninterrupted run; "
+                "wall time and steps/s count only the last part): " + ", ".join(split) + "."]
     if failures:
         out += ["", f"## Failed ({len(failures)})"]
         for f in failures:

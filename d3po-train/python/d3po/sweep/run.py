@@ -79,6 +79,17 @@ def log_path(run: Run) -> Path:
     return run.dir.with_name(run.dir.name + ".log")
 
 
+def resumed(run: Run) -> bool:
+    """Whether the run was continued with `train --resume` in some sweep (its
+    log, kept across sweeps, says so): its wall time and steps/s then count
+    only the last part."""
+    try:
+        text = log_path(run).read_text()
+    except OSError:
+        return False
+    return any(line.startswith("=== ") and f" resume {run.label}" in line for line in text.splitlines())
+
+
 def state(run: Run) -> str:
     """`finished`, `resume`, `fresh` or `foreign:<why>` (a directory made for another run)."""
     d = run.dir
