@@ -1,10 +1,26 @@
 """Type stubs of the extension module (Rust, PyO3). Use the public modules:
 ``d3po.metrics``, ``d3po.Policy``, ``d3po.train``/``d3po.evaluate``."""
 
-from typing import Any
+from typing import Any, final
 
 import numpy as np
 from numpy.typing import NDArray
+
+__all__ = [
+    "D3poError",
+    "__version__",
+    "MAX_MODEL_BYTES",
+    "hypervolume_details",
+    "expected_utility",
+    "maximum_utility_loss",
+    "sparsity_of",
+    "igd",
+    "pareto_indices",
+    "weight_set",
+    "Policy",
+    "main",
+    "run",
+]
 
 __version__: str
 MAX_MODEL_BYTES: int
@@ -32,6 +48,7 @@ def pareto_indices(points: NDArray[np.float64]) -> NDArray[np.uint64]: ...
 def weight_set(kind: str, dim: int, count: int, seed: int) -> NDArray[np.float64]: ...
 
 # policies
+@final
 class Policy:
     @staticmethod
     def from_bytes(bytes: bytes) -> Policy: ...
