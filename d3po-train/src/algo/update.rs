@@ -787,22 +787,35 @@ mod tests {
         roll
     }
 
+    /// One update of a small Gaussian learner (seed 21, 2 objectives,
+    /// `actions` dimensions) on a random rollout of 2 envs × 64 steps in 4
+    /// minibatches × 10 epochs, with `lr` and `tweak` applied to the config.
+    fn small_update(
+        actions: usize,
+        lr: f64,
+        tweak: impl Fn(&mut Config),
+    ) -> (UpdateStats, Learner) {
+        let mut rng = ChaCha8Rng::seed_from_u64(21);
+        let d = 2;
+        let head = Head::Gaussian { dim: actions };
+        let actor = Actor::new(3 + d, &[8], head, 0.0, &mut rng).unwrap();
+        let critic = Critic::new(3 + d, &[8], d, &mut rng).unwrap();
+        let mut learner = Learner::new(actor, critic, lr);
+        let mut roll = random_rollout(&learner.actor, 64, 2, d, &mut rng);
+        let mut cfg = Config::preset(Preset::Paper);
+        (cfg.num_envs, cfg.rollout_steps, cfg.minibatches, cfg.epochs) = (2, 64, 4, 10);
+        tweak(&mut cfg);
+        let stats = learner.update(&mut roll, &cfg, &mut rng);
+        (stats, learner)
+    }
+
     /// `target_kl` stops the epochs after the first whose mean approximate
     /// KL exceeds it; without one (or one never reached) every epoch runs and
     /// the result is the same bit for bit.
     #[test]
     fn target_kl_stops_the_epochs_early() {
         let run = |target_kl: Option<f64>| {
-            let mut rng = ChaCha8Rng::seed_from_u64(21);
-            let d = 2;
-            let actor = Actor::new(3 + d, &[8], Head::Gaussian { dim: 2 }, 0.0, &mut rng).unwrap();
-            let critic = Critic::new(3 + d, &[8], d, &mut rng).unwrap();
-            let mut learner = Learner::new(actor, critic, 3e-3);
-            let mut roll = random_rollout(&learner.actor, 64, 2, d, &mut rng);
-            let mut cfg = Config::preset(Preset::Paper);
-            (cfg.num_envs, cfg.rollout_steps) = (2, 64);
-            (cfg.minibatches, cfg.epochs, cfg.target_kl) = (4, 10, target_kl);
-            let stats = learner.update(&mut roll, &cfg, &mut rng);
+            let (stats, learner) = small_update(2, 3e-3, |cfg| cfg.target_kl = target_kl);
             (stats, learner.actor.mlp.params().to_vec())
         };
         let (all, params_all) = run(None);
@@ -826,16 +839,7 @@ mod tests {
     #[test]
     fn log_std_min_is_a_floor() {
         let run = |log_std_min: Option<f64>| {
-            let mut rng = ChaCha8Rng::seed_from_u64(21);
-            let d = 2;
-            let actor = Actor::new(3 + d, &[8], Head::Gaussian { dim: 3 }, 0.0, &mut rng).unwrap();
-            let critic = Critic::new(3 + d, &[8], d, &mut rng).unwrap();
-            let mut learner = Learner::new(actor, critic, 3e-2);
-            let mut roll = random_rollout(&learner.actor, 64, 2, d, &mut rng);
-            let mut cfg = Config::preset(Preset::Paper);
-            (cfg.num_envs, cfg.rollout_steps, cfg.minibatches, cfg.epochs) = (2, 64, 4, 10);
-            cfg.log_std_min = log_std_min;
-            learner.update(&mut roll, &cfg, &mut rng);
+            let (_, learner) = small_update(3, 3e-2, |cfg| cfg.log_std_min = log_std_min);
             learner.actor.log_std.clone()
         };
         let free = run(None);
