@@ -542,15 +542,15 @@ fn an_overflowing_reward_normaliser_stops_the_run_with_a_readable_checkpoint() {
         "{stderr}"
     );
     let text = std::fs::read_to_string(out.join("checkpoint.json")).unwrap();
-    // No number written as null. The two nulls that mean "none": `best`
-    // before the first evaluation, and `target_kl` (no KL early stop, the
-    // preset's value for this env).
+    // No number written as null. The nulls that mean "none": `best`
+    // before the first evaluation, `log_std_min` (no floor on the std) and
+    // `target_kl` (no KL early stop), the preset's values for this env.
     let value: serde_json::Value = serde_json::from_str(&text).unwrap();
     let mut nulls = Vec::new();
     nulls_in(&value, String::new(), &mut nulls);
     assert_eq!(
         nulls,
-        ["/best", "/config/target_kl"],
+        ["/best", "/config/log_std_min", "/config/target_kl"],
         "non-finite values written as null"
     );
     let ckpt = d3po_train::algo::trainer::Checkpoint::from_json(text.as_bytes()).unwrap();
